@@ -1,0 +1,155 @@
+//! The linear equations of motion P dx/dt = Q x + R delta (model-spec section 3), solved for
+//! dx/dt = A x + B delta, with the low-speed regularisation of model-spec section 6.
+
+use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
+
+use super::params::Params;
+
+/// Indices into the state x = [vy, r, r_b, psi_b].
+pub const VY: usize = 0;
+pub const R: usize = 1;
+pub const RB: usize = 2;
+pub const PSIB: usize = 3;
+
+/// dx/dt = A x + B delta for one longitudinal speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContinuousSystem {
+    pub a: Matrix4<f64>,
+    pub b: Vector4<f64>,
+}
+
+/// The speed that divides the tyre slip: vx itself above `vx_low`, `vx_low` below it.
+/// Keeps the equations finite at standstill; the dynamic model is untouched above `vx_low`.
+pub fn slip_speed(p: &Params, vx: f64) -> f64 {
+    vx.max(p.vx_low)
+}
+
+/// The symmetric mass matrix P (model-spec section 3), always for the oscillatable chassis.
+pub fn mass_matrix(p: &Params) -> Matrix4<f64> {
+    let e = p.e1 + p.e2;
+    let (mb, e2) = (p.mb, p.e2);
+    Matrix4::new(
+        p.m, mb * e, mb * e2, 0.0, //
+        mb * e, p.iz + mb * e * e, p.izb + mb * e * e2, 0.0, //
+        mb * e2, p.izb + mb * e * e2, p.izb + mb * e2 * e2, 0.0, //
+        0.0, 0.0, 0.0, 1.0,
+    )
+}
+
+/// Q and R of model-spec section 3 at speed `vx`.
+///
+/// Below `vx_low` the tyre terms use `slip_speed` in the denominator and the steering enters
+/// scaled by vx / slip_speed, i.e. alpha_f = (vy + a r - vx delta) / u: the tyres relax the
+/// motion towards the kinematic single-track solution r = vx delta / l, which vanishes at
+/// standstill, so a standing car with steered wheels neither yaws nor slides.
+fn stiffness_and_input(p: &Params, vx: f64) -> (Matrix4<f64>, Vector4<f64>) {
+    let u = slip_speed(p, vx);
+    let e = p.e1 + p.e2;
+    let (caf, car, a, b) = (p.caf, p.car, p.a, p.b);
+    let q = Matrix4::new(
+        -(caf + car) / u, -(a * caf - b * car) / u - p.m * vx, 0.0, 0.0, //
+        -(a * caf - b * car) / u, -(a * a * caf + b * b * car) / u - p.mb * e * vx, 0.0, 0.0, //
+        0.0, -p.mb * p.e2 * vx, -p.cb, -p.kb, //
+        0.0, 0.0, 1.0, 0.0,
+    );
+    let steer_scale = vx / u;
+    let r = Vector4::new(caf * steer_scale, a * caf * steer_scale, 0.0, 0.0);
+    (q, r)
+}
+
+/// A and B at speed `vx`, or `None` when P is not positive definite (parameters that
+/// `Params::validate` refuses).
+///
+/// The fixed chassis keeps the 4-vector state with zero pack rows, so both chassis share one
+/// stepping code path and the pack outputs are exactly zero when locked.
+pub fn continuous_system(p: &Params, vx: f64) -> Option<ContinuousSystem> {
+    let pm = mass_matrix(p);
+    let (q, r) = stiffness_and_input(p, vx);
+    if p.pack_locked {
+        let p2: Matrix2<f64> = pm.fixed_view::<2, 2>(0, 0).into();
+        let q2: Matrix2<f64> = q.fixed_view::<2, 2>(0, 0).into();
+        let r2 = Vector2::new(r[0], r[1]);
+        let chol = p2.cholesky()?;
+        let (a2, b2) = (chol.solve(&q2), chol.solve(&r2));
+        let mut a = Matrix4::zeros();
+        a.fixed_view_mut::<2, 2>(0, 0).copy_from(&a2);
+        let b = Vector4::new(b2[0], b2[1], 0.0, 0.0);
+        Some(ContinuousSystem { a, b })
+    } else {
+        let chol = pm.cholesky()?;
+        Some(ContinuousSystem { a: chol.solve(&q), b: chol.solve(&r) })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn offset_vehicle() -> Params {
+        Params { e1: 0.2, e2: -0.07, ..Params::default() }
+    }
+
+    #[test]
+    fn mass_matrix_is_symmetric_positive_definite() {
+        for p in [Params::default(), offset_vehicle(), Params { e1: -1.0, e2: 0.6, ..Params::default() }] {
+            let pm = mass_matrix(&p);
+            assert_eq!(pm, pm.transpose());
+            let eig = pm.symmetric_eigenvalues();
+            assert!(eig.iter().all(|&l| l > 0.0), "eigenvalues {eig}");
+        }
+    }
+
+    #[test]
+    fn design_point_reduces_to_the_papers_equations_21_22() {
+        // With e1 = e2 = 0 the rows read m (dvy/dt + vx r) = Fyf + Fyr,
+        // Iz dr/dt + Izb drb/dt = a Fyf - b Fyr, Izb (dr/dt + drb/dt) + Cb rb + Kb psib = 0.
+        let p = Params::default();
+        let vx = 20.0;
+        let sys = continuous_system(&p, vx).unwrap();
+        let x = Vector4::new(0.3, 0.1, -0.05, 0.02);
+        let delta = 0.03;
+        let dx = sys.a * x + sys.b * delta;
+        let fyf = -p.caf * ((x[VY] + p.a * x[R]) / vx - delta);
+        let fyr = -p.car * ((x[VY] - p.b * x[R]) / vx);
+        let scale = fyf.abs() + fyr.abs();
+        assert!((p.m * (dx[VY] + vx * x[R]) - (fyf + fyr)).abs() < 1e-12 * scale);
+        assert!((p.iz * dx[R] + p.izb * dx[RB] - (p.a * fyf - p.b * fyr)).abs() < 1e-12 * scale);
+        assert!((p.izb * (dx[R] + dx[RB]) + p.cb * x[RB] + p.kb * x[PSIB]).abs() < 1e-12 * scale);
+        assert_eq!(dx[PSIB], x[RB]);
+    }
+
+    #[test]
+    fn locked_pack_is_the_bicycle_model() {
+        let p = Params { pack_locked: true, ..Params::default() };
+        let vx = 25.0;
+        let sys = continuous_system(&p, vx).unwrap();
+        let (m, iz, a, b, cf, cr) = (p.m, p.iz, p.a, p.b, p.caf, p.car);
+        // Textbook single-track model with positive cornering stiffnesses.
+        let expected_a = [
+            [-(cf + cr) / (m * vx), -(a * cf - b * cr) / (m * vx) - vx],
+            [-(a * cf - b * cr) / (iz * vx), -(a * a * cf + b * b * cr) / (iz * vx)],
+        ];
+        for i in 0..2 {
+            for j in 0..2 {
+                assert!((sys.a[(i, j)] - expected_a[i][j]).abs() < 1e-12 * expected_a[i][j].abs().max(1.0));
+            }
+        }
+        assert!((sys.b[0] - cf / m).abs() < 1e-12 * cf / m);
+        assert!((sys.b[1] - a * cf / iz).abs() < 1e-12 * a * cf / iz);
+        assert!(sys.a.fixed_rows::<2>(2).iter().all(|&v| v == 0.0));
+        assert_eq!((sys.b[2], sys.b[3]), (0.0, 0.0));
+    }
+
+    #[test]
+    fn low_speed_regularisation_is_continuous_and_inactive_above_vx_low() {
+        let p = Params::default();
+        let below = continuous_system(&p, p.vx_low * (1.0 - 1e-9)).unwrap();
+        let at = continuous_system(&p, p.vx_low).unwrap();
+        assert!((below.a - at.a).amax() < 1e-6 * at.a.amax());
+        assert!((below.b - at.b).amax() < 1e-6 * at.b.amax());
+        // At standstill the steering has no effect.
+        let still = continuous_system(&p, 0.0).unwrap();
+        assert_eq!(still.b, Vector4::zeros());
+        assert!(still.a.iter().all(|v| v.is_finite()));
+    }
+}

@@ -1,0 +1,174 @@
+//! The oscillatable-pack chassis as a dynamical system. Nothing here knows about FMI.
+
+pub mod linear;
+pub mod params;
+pub mod step;
+
+use nalgebra::SVector;
+
+pub use linear::{continuous_system, mass_matrix, ContinuousSystem};
+pub use params::Params;
+pub use step::DiscreteSystem;
+
+use linear::{PSIB, R, RB, VY};
+
+/// x = [vy, r, r_b, psi_b]: lateral velocity at O, yaw rate, pack rate, pack angle.
+pub type State = SVector<f64, 4>;
+
+/// What drives the chassis; held constant over a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inputs {
+    /// Front wheel steer angle [rad], positive to the left.
+    pub delta: f64,
+    /// Longitudinal speed [m/s], >= 0.
+    pub vx: f64,
+}
+
+/// Why the model cannot go on.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ModelError {
+    /// The mass matrix is not positive definite: the parameters were not validated.
+    SingularMassMatrix,
+}
+
+impl std::fmt::Display for ModelError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ModelError::SingularMassMatrix => {
+                write!(f, "the mass matrix is not positive definite: check m, mb, Iz, Izb, e1, e2")
+            }
+        }
+    }
+}
+
+/// The chassis: parameters, state and the matrices derived from them.
+///
+/// The continuous and discrete systems are cached because a co-simulation master steps
+/// millions of times with the same speed and step size; they are rebuilt only when vx, the
+/// step size or a parameter changes.
+#[derive(Debug, Clone)]
+pub struct Chassis {
+    params: Params,
+    x: State,
+    continuous: Option<(f64, ContinuousSystem)>,
+    discrete: Option<(f64, f64, DiscreteSystem)>,
+}
+
+impl Chassis {
+    /// A chassis running straight: every state zero.
+    pub fn new(params: Params) -> Self {
+        Chassis { params, x: State::zeros(), continuous: None, discrete: None }
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// Changes parameters; the cached matrices are rebuilt on next use.
+    pub fn set_params(&mut self, params: Params) {
+        self.params = params;
+        self.continuous = None;
+        self.discrete = None;
+    }
+
+    pub fn state(&self) -> &State {
+        &self.x
+    }
+
+    pub fn set_state(&mut self, x: State) {
+        self.x = x;
+    }
+
+    /// A and B at speed `vx`, from the cache when vx has not changed.
+    pub fn system(&mut self, vx: f64) -> Result<&ContinuousSystem, ModelError> {
+        let fresh = matches!(self.continuous, Some((v, _)) if v == vx);
+        if !fresh {
+            let sys = continuous_system(&self.params, vx).ok_or(ModelError::SingularMassMatrix)?;
+            self.continuous = Some((vx, sys));
+        }
+        Ok(&self.continuous.as_ref().expect("filled above").1)
+    }
+
+    /// dx/dt with the given inputs.
+    pub fn derivatives(&mut self, inputs: Inputs) -> Result<State, ModelError> {
+        let x = self.x;
+        let sys = self.system(inputs.vx)?;
+        Ok(sys.a * x + sys.b * inputs.delta)
+    }
+
+    /// Advances the state by `h` with the inputs held (exact zero-order hold).
+    pub fn step(&mut self, inputs: Inputs, h: f64) -> Result<(), ModelError> {
+        let fresh = matches!(self.discrete, Some((v, hh, _)) if v == inputs.vx && hh == h);
+        if !fresh {
+            let sys = *self.system(inputs.vx)?;
+            self.discrete = Some((inputs.vx, h, DiscreteSystem::zero_order_hold(&sys, h)));
+        }
+        let d = &self.discrete.as_ref().expect("filled above").2;
+        self.x = d.apply(&self.x, inputs.delta);
+        Ok(())
+    }
+
+    pub fn lateral_velocity(&self) -> f64 {
+        self.x[VY]
+    }
+
+    pub fn yaw_rate(&self) -> f64 {
+        self.x[R]
+    }
+
+    pub fn pack_rate(&self) -> f64 {
+        self.x[RB]
+    }
+
+    pub fn pack_angle(&self) -> f64 {
+        self.x[PSIB]
+    }
+
+    /// Sideslip angle at O; below vxLow it is taken against vxLow, so it stays continuous
+    /// and tends to zero at standstill, where it is undefined.
+    pub fn sideslip(&self, vx: f64) -> f64 {
+        self.x[VY].atan2(linear::slip_speed(&self.params, vx))
+    }
+
+    /// Lateral acceleration at O, ay = dvy/dt + vx r, with the inputs that hold now.
+    pub fn lateral_acceleration(&mut self, inputs: Inputs) -> Result<f64, ModelError> {
+        let x = self.x;
+        let sys = self.system(inputs.vx)?;
+        let dvy = sys.a.row(VY).transpose().dot(&x) + sys.b[VY] * inputs.delta;
+        Ok(dvy + inputs.vx * x[R])
+    }
+
+    /// Moment of the spring-dampers on the body, Kb psi_b + Cb r_b (paper Eq. 1).
+    pub fn pack_moment(&self) -> f64 {
+        if self.params.pack_locked {
+            0.0
+        } else {
+            self.params.kb * self.x[PSIB] + self.params.cb * self.x[RB]
+        }
+    }
+
+    /// Front axle slip angle, (vy + a r - vx delta) / u (positive cornering stiffness convention).
+    pub fn front_slip_angle(&self, inputs: Inputs) -> f64 {
+        let u = linear::slip_speed(&self.params, inputs.vx);
+        (self.x[VY] + self.params.a * self.x[R] - inputs.vx * inputs.delta) / u
+    }
+
+    /// Rear axle slip angle, (vy - b r) / u.
+    pub fn rear_slip_angle(&self, inputs: Inputs) -> f64 {
+        let u = linear::slip_speed(&self.params, inputs.vx);
+        (self.x[VY] - self.params.b * self.x[R]) / u
+    }
+
+    /// Front axle lateral force, -Caf alpha_f [N].
+    pub fn front_lateral_force(&self, inputs: Inputs) -> f64 {
+        -self.params.caf * self.front_slip_angle(inputs)
+    }
+
+    /// Rear axle lateral force, -Car alpha_r [N].
+    pub fn rear_lateral_force(&self, inputs: Inputs) -> f64 {
+        -self.params.car * self.rear_slip_angle(inputs)
+    }
+}
+
+#[cfg(test)]
+mod tests;
