@@ -1,2 +1,22 @@
 //! FMI 2.0 Co-Simulation FMU of an electric-vehicle chassis whose battery pack swings in yaw.
+//!
+//! `model` is the chassis and knows nothing of FMI; `fmi2` is a generic FMI 2.0 boundary;
+//! `variables` is the one table that connects them; `chassis_fmu` adapts one to the other.
+
+pub mod chassis_fmu;
+pub mod fmi2;
 pub mod model;
+pub mod variables;
+
+/// The model that `fmi2::exports` exports from this library.
+pub type ExportedModel = chassis_fmu::ChassisFmu;
+
+/// With the `panic-hook` feature, a steer angle of exactly this value panics inside the
+/// model, to test that no panic crosses the C boundary.
+#[cfg(feature = "panic-hook")]
+pub const PANIC_TRIGGER_DELTA: f64 = 1234.5;
+
+/// The complete modelDescription.xml of this FMU.
+pub fn model_description() -> String {
+    fmi2::description::model_description::<ExportedModel>()
+}

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+from scipy.optimize import brentq, minimize_scalar
 
 DEG = math.pi / 180.0
 
@@ -183,9 +184,10 @@ def full_state(p: Params, x: np.ndarray) -> np.ndarray:
     return out
 
 
-def outputs(p: Params, x: np.ndarray, delta: float, vx: float) -> dict:
-    """All outputs at one instant, from the state and the inputs that hold at that instant."""
-    a, b = state_space(p, vx)
+def outputs(p: Params, x: np.ndarray, delta: float, vx: float, ab=None) -> dict:
+    """All outputs at one instant, from the state and the inputs that hold at that instant.
+    `ab` optionally passes state_space(p, vx) already computed."""
+    a, b = state_space(p, vx) if ab is None else ab
     dx = a @ x + b[:, 0] * delta
     vy, r, r_b, psi_b = full_state(p, x)
     u = regularised_speed(p, vx)
@@ -222,15 +224,18 @@ class ZohStepper:
         self.p = p
         self._cache.clear()
 
-    def step(self, delta: float, vx: float, h: float) -> None:
-        key = (vx, h)
+    def _cached(self, key, compute):
         if key not in self._cache:
-            self._cache[key] = zoh_matrices(self.p, vx, h)
-        phi, gamma = self._cache[key]
+            self._cache[key] = compute()
+        return self._cache[key]
+
+    def step(self, delta: float, vx: float, h: float) -> None:
+        phi, gamma = self._cached((vx, h), lambda: zoh_matrices(self.p, vx, h))
         self.x = phi @ self.x + gamma * delta
 
     def outputs(self, delta: float, vx: float) -> dict:
-        return outputs(self.p, self.x, delta, vx)
+        ab = self._cached(vx, lambda: state_space(self.p, vx))
+        return outputs(self.p, self.x, delta, vx, ab)
 
 
 def simulate(p: Params, times: np.ndarray, delta: np.ndarray, vx: np.ndarray) -> dict:
@@ -242,8 +247,8 @@ def simulate(p: Params, times: np.ndarray, delta: np.ndarray, vx: np.ndarray) ->
     """
     times = np.asarray(times, dtype=float)
     n = times.size - 1
-    delta = np.broadcast_to(np.asarray(delta, dtype=float), (n,)) if np.ndim(delta) == 0 else np.asarray(delta, float)[:n]
-    vx = np.broadcast_to(np.asarray(vx, dtype=float), (n,)) if np.ndim(vx) == 0 else np.asarray(vx, float)[:n]
+    delta, vx = (np.broadcast_to(np.asarray(v, dtype=float), (n,)) if np.ndim(v) == 0
+                 else np.asarray(v, dtype=float)[:n] for v in (delta, vx))
     stepper = ZohStepper(p)
     rows = [stepper.outputs(delta[0], vx[0])]
     for k in range(n):
@@ -269,3 +274,20 @@ def gain_db(h) -> np.ndarray:
 
 def phase_deg(h) -> np.ndarray:
     return np.degrees(np.angle(h))
+
+
+def table5_indicators(p: Params, vx: float) -> dict:
+    """The six indicators of paper Table 5 from the analytic frequency response."""
+    def h(f):
+        return frequency_response(p, vx, f)
+
+    peak = minimize_scalar(lambda f: -gain_db(h(f)), bounds=(0.4, 2.0), method="bounded",
+                           options={"xatol": 1e-6})
+    return {
+        "gain_0Hz_dB": gain_db(h(0.0)),
+        "f_r_Hz": peak.x,
+        "gain_fr_dB": -peak.fun,
+        "phase_0.1Hz_deg": phase_deg(h(0.1)),
+        "phase_1Hz_deg": phase_deg(h(1.0)),
+        "f_45deg_Hz": brentq(lambda f: phase_deg(h(f)) + 45.0, 1.0, 4.0, xtol=1e-9),
+    }

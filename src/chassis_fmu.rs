@@ -1,0 +1,285 @@
+//! The chassis as an FMU model: the variable table's quantities read from and written to
+//! the model, input checks, and the validity monitors that tell the user when the linear
+//! model is pushed beyond what it can claim.
+
+use std::sync::OnceLock;
+
+use crate::fmi2::{description, Causality, DefaultExperiment, FmuModel, Notice, Unit, Value, Variable};
+use crate::model::{Chassis, Inputs, Params, State};
+use crate::variables::{Quantity, UNITS, VARIABLES};
+
+/// Edge detector for one validity limit, so a long excursion logs one line, not one a step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Excursion {
+    active: bool,
+}
+
+impl Excursion {
+    /// Updates the state; returns the notice to give on entering or leaving the excursion.
+    fn update(&mut self, beyond: bool, entering: impl FnOnce() -> String, leaving: impl FnOnce() -> String) -> Option<Notice> {
+        let notice = match (self.active, beyond) {
+            (false, true) => Some(Notice::Warning(entering())),
+            (true, false) => Some(Notice::Event(leaving())),
+            _ => None,
+        };
+        self.active = beyond;
+        notice
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct ChassisFmu {
+    chassis: Chassis,
+    inputs: Inputs,
+    stroke: Excursion,
+    linear_range: Excursion,
+}
+
+fn finite(name: &str, x: f64) -> Result<f64, String> {
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(format!("{x} is not a finite number; {name} keeps its value"))
+    }
+}
+
+fn param_field(p: &mut Params, q: Quantity) -> Option<&mut f64> {
+    Some(match q {
+        Quantity::M => &mut p.m,
+        Quantity::Mb => &mut p.mb,
+        Quantity::Iz => &mut p.iz,
+        Quantity::Izb => &mut p.izb,
+        Quantity::A => &mut p.a,
+        Quantity::B => &mut p.b,
+        Quantity::Caf => &mut p.caf,
+        Quantity::Car => &mut p.car,
+        Quantity::Kb => &mut p.kb,
+        Quantity::Cb => &mut p.cb,
+        Quantity::Lc => &mut p.lc,
+        Quantity::E1 => &mut p.e1,
+        Quantity::E2 => &mut p.e2,
+        Quantity::PackStrokeMax => &mut p.pack_stroke_max,
+        Quantity::VxLow => &mut p.vx_low,
+        Quantity::AyLinearMax => &mut p.ay_linear_max,
+        _ => return None,
+    })
+}
+
+const RAD_TO_DEG: f64 = 180.0 / std::f64::consts::PI;
+
+/// Settable variables (inputs and parameters) in table order: they and the state are the
+/// whole of an FMU state.
+fn settable() -> impl Iterator<Item = &'static Variable<Quantity>> {
+    VARIABLES.iter().filter(|v| matches!(v.causality, Causality::Input | Causality::Parameter))
+}
+
+impl ChassisFmu {
+    /// Inputs and parameters: what the master sets, read without touching the model.
+    fn settable_value(&self, q: Quantity) -> Option<Value> {
+        let mut p = *self.chassis.params();
+        match q {
+            Quantity::Delta => Some(Value::Real(self.inputs.delta)),
+            Quantity::Vx => Some(Value::Real(self.inputs.vx)),
+            Quantity::PackLocked => Some(Value::Boolean(p.pack_locked)),
+            _ => param_field(&mut p, q).map(|x| Value::Real(*x)),
+        }
+    }
+
+    #[cfg(feature = "panic-hook")]
+    fn provoked_panic(&self, delta: f64) {
+        // Test-only: a magic steer angle panics inside the model, so the tests can prove
+        // that the boundary turns it into fmi2Fatal and the host lives on.
+        if delta == crate::PANIC_TRIGGER_DELTA {
+            panic!("provoked by the panic-hook feature");
+        }
+    }
+}
+
+impl FmuModel for ChassisFmu {
+    type Key = Quantity;
+
+    const MODEL_NAME: &'static str = "OscillatablePackChassis";
+    const MODEL_IDENTIFIER: &'static str = "OscillatablePackChassis";
+    const DESCRIPTION: &'static str = "Linear single-track chassis of an electric vehicle whose battery pack swings in yaw \
+        on a vertical bearing held by two spring-dampers (Tian, Hu, Gao, Ding, Chen); packLocked gives the conventional chassis";
+    const VERSION: &'static str = env!("CARGO_PKG_VERSION");
+
+    fn variables() -> &'static [Variable<Quantity>] {
+        &VARIABLES
+    }
+
+    fn units() -> &'static [Unit] {
+        &UNITS
+    }
+
+    fn default_experiment() -> DefaultExperiment {
+        DefaultExperiment { start_time: 0.0, stop_time: 5.0, step_size: 1e-3 }
+    }
+
+    fn guid() -> &'static str {
+        static GUID: OnceLock<String> = OnceLock::new();
+        GUID.get_or_init(description::guid::<ChassisFmu>)
+    }
+
+    fn new() -> Self {
+        ChassisFmu {
+            chassis: Chassis::new(Params::default()),
+            inputs: Inputs { delta: 0.0, vx: 100.0 / 3.6 },
+            stroke: Excursion::default(),
+            linear_range: Excursion::default(),
+        }
+    }
+
+    fn get(&mut self, q: Quantity) -> Result<Value, String> {
+        if let Some(v) = self.settable_value(q) {
+            return Ok(v);
+        }
+        let (c, i) = (&mut self.chassis, self.inputs);
+        let p = *c.params();
+        let real = match q {
+            Quantity::YawRate => c.yaw_rate(),
+            Quantity::PackAngle => c.pack_angle(),
+            Quantity::Sideslip => c.sideslip(i.vx),
+            Quantity::Ay => c.lateral_acceleration(i).map_err(|e| e.to_string())?,
+            Quantity::Vy => c.lateral_velocity(),
+            Quantity::PackRate => c.pack_rate(),
+            Quantity::PackMoment => c.pack_moment(),
+            Quantity::AlphaFront => c.front_slip_angle(i),
+            Quantity::AlphaRear => c.rear_slip_angle(i),
+            Quantity::FyFront => c.front_lateral_force(i),
+            Quantity::FyRear => c.rear_lateral_force(i),
+            Quantity::PackStrokeExceeded => return Ok(Value::Boolean(self.stroke.active)),
+            Quantity::LinearRangeExceeded => return Ok(Value::Boolean(self.linear_range.active)),
+            Quantity::Wheelbase => p.wheelbase(),
+            Quantity::SpringStiffness => p.spring_stiffness(),
+            Quantity::DamperCoefficient => p.damper_coefficient(),
+            Quantity::PackDampingRatio => p.pack_damping_ratio(),
+            Quantity::PackNaturalFrequency => p.pack_natural_frequency(),
+            Quantity::UndersteerGradient => p.understeer_gradient(),
+            settable => unreachable!("{settable:?} was answered by settable_value"),
+        };
+        Ok(Value::Real(real))
+    }
+
+    fn set(&mut self, q: Quantity, value: Value) -> Result<(), String> {
+        match (q, value) {
+            (Quantity::Delta, Value::Real(x)) => {
+                self.inputs.delta = finite("delta", x)?;
+            }
+            (Quantity::Vx, Value::Real(x)) => {
+                let x = finite("vx", x)?;
+                if x < 0.0 {
+                    return Err(format!(
+                        "{x} m/s is negative: the model drives forward only (reversing is outside its equations)"
+                    ));
+                }
+                self.inputs.vx = x;
+            }
+            (Quantity::PackLocked, Value::Boolean(b)) => {
+                let mut p = *self.chassis.params();
+                p.pack_locked = b;
+                self.chassis.set_params(p);
+            }
+            (q, Value::Real(x)) => {
+                let mut p = *self.chassis.params();
+                let field = param_field(&mut p, q).ok_or_else(|| format!("{q:?} is not settable"))?;
+                *field = finite(&format!("{q:?}"), x)?;
+                self.chassis.set_params(p);
+            }
+            (q, Value::Boolean(_)) => return Err(format!("{q:?} is not a Boolean")),
+        }
+        Ok(())
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        self.chassis.params().validate().map_err(|problems| problems.join("; "))
+    }
+
+    fn do_step(&mut self, time: f64, h: f64, notify: &mut dyn FnMut(Notice)) -> Result<(), String> {
+        #[cfg(feature = "panic-hook")]
+        self.provoked_panic(self.inputs.delta);
+        self.chassis.step(self.inputs, h).map_err(|e| e.to_string())?;
+        let t = time + h;
+        let p = *self.chassis.params();
+        let psi = self.chassis.pack_angle();
+        let beyond_stroke = !p.pack_locked && psi.abs() > p.pack_stroke_max;
+        let stroke_notice = self.stroke.update(
+            beyond_stroke,
+            || {
+                format!(
+                    "t = {t:.6} s: packAngle = {:.3} deg is beyond the stroke packStrokeMax = {:.3} deg; the pack would hit its cavity (the linear model goes on)",
+                    psi * RAD_TO_DEG,
+                    p.pack_stroke_max * RAD_TO_DEG
+                )
+            },
+            || format!("t = {t:.6} s: packAngle is back within the stroke"),
+        );
+        let ay = self.chassis.lateral_acceleration(self.inputs).map_err(|e| e.to_string())?;
+        let range_notice = self.linear_range.update(
+            ay.abs() > p.ay_linear_max,
+            || {
+                format!(
+                    "t = {t:.6} s: |ay| = {:.3} m/s2 exceeds ayLinearMax = {:.3} m/s2; linear tyres overestimate the grip from here on",
+                    ay.abs(),
+                    p.ay_linear_max
+                )
+            },
+            || format!("t = {t:.6} s: |ay| is back within the linear tyre range"),
+        );
+        stroke_notice.into_iter().chain(range_notice).for_each(notify);
+        Ok(())
+    }
+
+    fn serialize(&self, out: &mut Vec<u8>) {
+        for v in settable() {
+            match self.settable_value(v.key).expect("settable variables have values") {
+                Value::Real(x) => out.extend_from_slice(&x.to_le_bytes()),
+                Value::Boolean(b) => out.push(b as u8),
+            }
+        }
+        for x in self.chassis.state().iter() {
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+        out.push(self.stroke.active as u8);
+        out.push(self.linear_range.active as u8);
+    }
+
+    fn deserialize(mut bytes: &[u8]) -> Result<Self, String> {
+        let mut take = |n: usize| -> Result<&[u8], String> {
+            if bytes.len() < n {
+                return Err("the model part of the state is truncated".into());
+            }
+            let (head, tail) = bytes.split_at(n);
+            bytes = tail;
+            Ok(head)
+        };
+        let f64_from = |b: &[u8]| f64::from_le_bytes(b.try_into().expect("8 bytes"));
+        let flag = |b: u8| match b {
+            0 => Ok(false),
+            1 => Ok(true),
+            _ => Err(format!("{b} is not a Boolean")),
+        };
+        let mut m = ChassisFmu::new();
+        for v in settable() {
+            let value = match m.settable_value(v.key).expect("settable variables have values") {
+                Value::Real(_) => Value::Real(f64_from(take(8)?)),
+                Value::Boolean(_) => Value::Boolean(flag(take(1)?[0])?),
+            };
+            m.set(v.key, value).map_err(|e| format!("the state's {} is invalid: {e}", v.name))?;
+        }
+        let mut x = State::zeros();
+        for xi in x.iter_mut() {
+            *xi = f64_from(take(8)?);
+            if !xi.is_finite() {
+                return Err("the state's chassis state is not finite".into());
+            }
+        }
+        m.chassis.set_state(x);
+        m.stroke.active = flag(take(1)?[0])?;
+        m.linear_range.active = flag(take(1)?[0])?;
+        if !bytes.is_empty() {
+            return Err("the model part of the state has trailing bytes".into());
+        }
+        Ok(m)
+    }
+}

@@ -1,0 +1,388 @@
+//! modelDescription.xml written from a model's variable table, and the GUID derived from it.
+
+use serde::Serialize;
+
+use super::logger::CATEGORIES;
+use super::{Causality, FmuModel, Type, Value, Variability};
+
+#[derive(Serialize)]
+#[serde(rename = "fmiModelDescription")]
+struct ModelDescription<'a> {
+    #[serde(rename = "@fmiVersion")]
+    fmi_version: &'static str,
+    #[serde(rename = "@modelName")]
+    model_name: &'static str,
+    #[serde(rename = "@guid")]
+    guid: &'a str,
+    #[serde(rename = "@description")]
+    description: &'static str,
+    #[serde(rename = "@version")]
+    version: &'static str,
+    #[serde(rename = "@generationTool")]
+    generation_tool: String,
+    #[serde(rename = "@variableNamingConvention")]
+    naming: &'static str,
+    #[serde(rename = "@numberOfEventIndicators")]
+    event_indicators: u32,
+    #[serde(rename = "CoSimulation")]
+    co_simulation: CoSimulation,
+    #[serde(rename = "UnitDefinitions")]
+    unit_definitions: UnitDefinitions,
+    #[serde(rename = "LogCategories")]
+    log_categories: LogCategories,
+    #[serde(rename = "DefaultExperiment")]
+    default_experiment: DefaultExperiment,
+    #[serde(rename = "ModelVariables")]
+    model_variables: ModelVariables,
+    #[serde(rename = "ModelStructure")]
+    model_structure: ModelStructure,
+}
+
+#[derive(Serialize)]
+struct CoSimulation {
+    #[serde(rename = "@modelIdentifier")]
+    model_identifier: &'static str,
+    #[serde(rename = "@needsExecutionTool")]
+    needs_execution_tool: bool,
+    #[serde(rename = "@canHandleVariableCommunicationStepSize")]
+    variable_step: bool,
+    #[serde(rename = "@canInterpolateInputs")]
+    interpolate_inputs: bool,
+    #[serde(rename = "@maxOutputDerivativeOrder")]
+    max_output_derivative_order: u32,
+    #[serde(rename = "@canRunAsynchronuously")]
+    run_asynchronously: bool,
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
+    once_per_process: bool,
+    #[serde(rename = "@canNotUseMemoryManagementFunctions")]
+    no_memory_management: bool,
+    #[serde(rename = "@canGetAndSetFMUstate")]
+    get_set_state: bool,
+    #[serde(rename = "@canSerializeFMUstate")]
+    serialize_state: bool,
+    #[serde(rename = "@providesDirectionalDerivative")]
+    directional_derivative: bool,
+}
+
+#[derive(Serialize)]
+struct UnitDefinitions {
+    #[serde(rename = "Unit")]
+    units: Vec<UnitXml>,
+}
+
+#[derive(Serialize)]
+struct UnitXml {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "BaseUnit")]
+    base: BaseUnit,
+    #[serde(rename = "DisplayUnit")]
+    display: Vec<DisplayUnit>,
+}
+
+#[derive(Serialize)]
+struct BaseUnit {
+    #[serde(rename = "@kg", skip_serializing_if = "is_zero")]
+    kg: i8,
+    #[serde(rename = "@m", skip_serializing_if = "is_zero")]
+    m: i8,
+    #[serde(rename = "@s", skip_serializing_if = "is_zero")]
+    s: i8,
+    #[serde(rename = "@A", skip_serializing_if = "is_zero")]
+    a: i8,
+    #[serde(rename = "@K", skip_serializing_if = "is_zero")]
+    k: i8,
+    #[serde(rename = "@mol", skip_serializing_if = "is_zero")]
+    mol: i8,
+    #[serde(rename = "@cd", skip_serializing_if = "is_zero")]
+    cd: i8,
+    #[serde(rename = "@rad", skip_serializing_if = "is_zero")]
+    rad: i8,
+}
+
+fn is_zero(v: &i8) -> bool {
+    *v == 0
+}
+
+#[derive(Serialize)]
+struct DisplayUnit {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "@factor")]
+    factor: String,
+}
+
+#[derive(Serialize)]
+struct LogCategories {
+    #[serde(rename = "Category")]
+    categories: Vec<Category>,
+}
+
+#[derive(Serialize)]
+struct Category {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "@description")]
+    description: &'static str,
+}
+
+#[derive(Serialize)]
+struct DefaultExperiment {
+    #[serde(rename = "@startTime")]
+    start_time: String,
+    #[serde(rename = "@stopTime")]
+    stop_time: String,
+    #[serde(rename = "@stepSize")]
+    step_size: String,
+}
+
+#[derive(Serialize)]
+struct ModelVariables {
+    #[serde(rename = "ScalarVariable")]
+    variables: Vec<ScalarVariable>,
+}
+
+#[derive(Serialize)]
+struct ScalarVariable {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "@valueReference")]
+    vr: u32,
+    #[serde(rename = "@description")]
+    description: &'static str,
+    #[serde(rename = "@causality")]
+    causality: &'static str,
+    #[serde(rename = "@variability")]
+    variability: &'static str,
+    #[serde(rename = "@initial", skip_serializing_if = "Option::is_none")]
+    initial: Option<&'static str>,
+    #[serde(rename = "$value")]
+    ty: TypeXml,
+}
+
+#[derive(Serialize)]
+enum TypeXml {
+    Real {
+        #[serde(rename = "@unit")]
+        unit: &'static str,
+        #[serde(rename = "@displayUnit", skip_serializing_if = "Option::is_none")]
+        display_unit: Option<&'static str>,
+        #[serde(rename = "@min", skip_serializing_if = "Option::is_none")]
+        min: Option<String>,
+        #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
+        start: Option<String>,
+    },
+    Boolean {
+        #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
+        start: Option<bool>,
+    },
+}
+
+#[derive(Serialize)]
+struct ModelStructure {
+    #[serde(rename = "Outputs")]
+    outputs: Unknowns,
+    #[serde(rename = "InitialUnknowns")]
+    initial_unknowns: Unknowns,
+}
+
+#[derive(Serialize)]
+struct Unknowns {
+    #[serde(rename = "Unknown")]
+    unknowns: Vec<Unknown>,
+}
+
+#[derive(Serialize)]
+struct Unknown {
+    #[serde(rename = "@index")]
+    index: usize,
+    #[serde(rename = "@dependencies")]
+    dependencies: String,
+}
+
+/// Shortest text that reads back as the same f64.
+fn real(v: f64) -> String {
+    format!("{v:?}")
+}
+
+fn causality_name(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculatedParameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+    }
+}
+
+fn variability_name(v: Variability) -> &'static str {
+    match v {
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+/// FMI's `initial` for the causalities this boundary supports; inputs have none.
+fn initial_of(c: Causality) -> Option<&'static str> {
+    match c {
+        Causality::Parameter => Some("exact"),
+        Causality::CalculatedParameter | Causality::Output => Some("calculated"),
+        Causality::Input => None,
+    }
+}
+
+/// 1-based ScalarVariable index of a variable named in a `depends_on` list.
+fn index_of<M: FmuModel>(name: &str) -> usize {
+    M::variables()
+        .iter()
+        .position(|v| v.name == name)
+        .unwrap_or_else(|| panic!("depends_on names an unknown variable {name:?}"))
+        + 1
+}
+
+/// The dependency list of `v`, keeping only knowns accepted by `keep`.
+fn dependencies<M: FmuModel>(names: &[&str], keep: impl Fn(Causality) -> bool) -> String {
+    let mut indices: Vec<usize> = names
+        .iter()
+        .filter(|n| keep(M::variables()[index_of::<M>(n) - 1].causality))
+        .map(|n| index_of::<M>(n))
+        .collect();
+    indices.sort_unstable();
+    indices.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(" ")
+}
+
+fn document<'a, M: FmuModel>(guid: &'a str) -> ModelDescription<'a> {
+    let mut start_model = M::new();
+    let variables = M::variables()
+        .iter()
+        .map(|v| {
+            let start = if v.is_settable() {
+                Some(start_model.get(v.key).expect("a start value can always be read"))
+            } else {
+                None
+            };
+            let ty = match (v.ty, start) {
+                (Type::Real { unit, display_unit, min }, start) => TypeXml::Real {
+                    unit,
+                    display_unit,
+                    min: min.map(real),
+                    start: start.map(|s| match s {
+                        Value::Real(x) => real(x),
+                        Value::Boolean(_) => panic!("{} is a Real with a Boolean start", v.name),
+                    }),
+                },
+                (Type::Boolean, start) => TypeXml::Boolean {
+                    start: start.map(|s| match s {
+                        Value::Boolean(b) => b,
+                        Value::Real(_) => panic!("{} is a Boolean with a Real start", v.name),
+                    }),
+                },
+            };
+            ScalarVariable {
+                name: v.name,
+                vr: v.vr,
+                description: v.description,
+                causality: causality_name(v.causality),
+                variability: variability_name(v.variability),
+                initial: initial_of(v.causality),
+                ty,
+            }
+        })
+        .collect();
+    let unknowns = |filter: &dyn Fn(Causality) -> bool, keep: &dyn Fn(Causality) -> bool| Unknowns {
+        unknowns: M::variables()
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| filter(v.causality))
+            .map(|(i, v)| Unknown { index: i + 1, dependencies: dependencies::<M>(v.depends_on, keep) })
+            .collect(),
+    };
+    let de = M::default_experiment();
+    ModelDescription {
+        fmi_version: "2.0",
+        model_name: M::MODEL_NAME,
+        guid,
+        description: M::DESCRIPTION,
+        version: M::VERSION,
+        generation_tool: format!("{} {}", env!("CARGO_PKG_NAME"), env!("CARGO_PKG_VERSION")),
+        naming: "flat",
+        event_indicators: 0,
+        co_simulation: CoSimulation {
+            model_identifier: M::MODEL_IDENTIFIER,
+            needs_execution_tool: false,
+            variable_step: true,
+            interpolate_inputs: false,
+            max_output_derivative_order: 0,
+            run_asynchronously: false,
+            once_per_process: false,
+            no_memory_management: true,
+            get_set_state: true,
+            serialize_state: true,
+            directional_derivative: false,
+        },
+        unit_definitions: UnitDefinitions {
+            units: M::units()
+                .iter()
+                .map(|u| UnitXml {
+                    name: u.name,
+                    base: BaseUnit {
+                        kg: u.base[0],
+                        m: u.base[1],
+                        s: u.base[2],
+                        a: u.base[3],
+                        k: u.base[4],
+                        mol: u.base[5],
+                        cd: u.base[6],
+                        rad: u.base[7],
+                    },
+                    display: u.display.iter().map(|&(name, f)| DisplayUnit { name, factor: real(f) }).collect(),
+                })
+                .collect(),
+        },
+        log_categories: LogCategories {
+            categories: CATEGORIES.iter().map(|c| Category { name: c.name, description: c.description }).collect(),
+        },
+        default_experiment: DefaultExperiment {
+            start_time: real(de.start_time),
+            stop_time: real(de.stop_time),
+            step_size: real(de.step_size),
+        },
+        model_variables: ModelVariables { variables },
+        model_structure: ModelStructure {
+            outputs: unknowns(&|c| c == Causality::Output, &|k| k == Causality::Input),
+            initial_unknowns: unknowns(
+                &|c| matches!(c, Causality::Output | Causality::CalculatedParameter),
+                &|k| matches!(k, Causality::Input | Causality::Parameter),
+            ),
+        },
+    }
+}
+
+fn serialize(doc: &ModelDescription) -> String {
+    let mut body = String::new();
+    let mut ser = quick_xml::se::Serializer::new(&mut body);
+    ser.indent(' ', 2);
+    doc.serialize(ser).expect("the model description serializes");
+    format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n")
+}
+
+/// 128-bit FNV-1a: a stable hash with no dependency, enough to tell interfaces apart.
+fn fnv1a_128(bytes: &[u8]) -> u128 {
+    const OFFSET: u128 = 0x6c62272e07bb014262b821756295c58d;
+    const PRIME: u128 = 0x0000000001000000000000000000013B;
+    bytes.iter().fold(OFFSET, |h, &b| (h ^ b as u128).wrapping_mul(PRIME))
+}
+
+/// The GUID of a model: a hash of its model description with the GUID left empty, so it
+/// changes whenever a variable, unit, start value or capability changes.
+pub fn guid<M: FmuModel>() -> String {
+    let h = fnv1a_128(serialize(&document::<M>("")).as_bytes());
+    let hex = format!("{h:032x}");
+    format!("{{{}-{}-{}-{}-{}}}", &hex[0..8], &hex[8..12], &hex[12..16], &hex[16..20], &hex[20..32])
+}
+
+/// The complete modelDescription.xml of a model.
+pub fn model_description<M: FmuModel>() -> String {
+    serialize(&document::<M>(M::guid()))
+}

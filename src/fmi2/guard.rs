@@ -1,0 +1,393 @@
+//! The one place where C meets Rust: null checks, pointer-to-slice conversion, the call into
+//! the importer's logger, and `call`, which checks the state machine, catches every panic and
+//! maps `Result` to `fmi2Status`. Every exported function is one line into a function here.
+
+use std::ffi::{c_char, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ptr;
+
+use fmi_sys::fmi2::*;
+
+use super::instance::{Func, Instance, LogSink, LogStatus, Status};
+use super::logger::Category;
+use super::state::Snapshot;
+use super::{FmuModel, Type, Value};
+
+/// The importer's logger and its environment, copied at instantiation because the
+/// standard does not promise that the callback struct outlives the call.
+pub struct CLogger {
+    env: fmi2ComponentEnvironment,
+    callback: unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
+}
+
+/// Text without interior NUL bytes, which would silently cut a C string short.
+fn c_text(s: &str) -> CString {
+    CString::new(s.replace('\0', "\\0")).expect("NUL bytes were replaced")
+}
+
+impl LogSink for CLogger {
+    fn log(&self, instance_name: &str, status: LogStatus, category: Category, message: &str) {
+        let (name, cat, msg) = (c_text(instance_name), c_text(category.name()), c_text(message));
+        let status = match status {
+            LogStatus::Ok => fmi2Status_fmi2OK,
+            LogStatus::Warning => fmi2Status_fmi2Warning,
+            LogStatus::Discard => fmi2Status_fmi2Discard,
+            LogStatus::Error => fmi2Status_fmi2Error,
+            LogStatus::Fatal => fmi2Status_fmi2Fatal,
+        };
+        // SAFETY: the importer gave us this callback for exactly this use; the strings live
+        // until it returns. '%' was escaped by the instance, so the message is a valid format.
+        unsafe { (self.callback)(self.env, name.as_ptr(), status, cat.as_ptr(), msg.as_ptr()) }
+    }
+}
+
+pub type CInstance<M> = Instance<M, CLogger>;
+
+fn to_status(s: Status) -> fmi2Status {
+    match s {
+        Status::Ok => fmi2Status_fmi2OK,
+        Status::Warning => fmi2Status_fmi2Warning,
+        Status::Discard => fmi2Status_fmi2Discard,
+    }
+}
+
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        (*s).to_owned()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "a panic without a message".to_owned()
+    }
+}
+
+/// Runs `body` on the instance behind `c`: null check, state-machine check, panic catch,
+/// error logging and the status mapping, in one place for every function.
+///
+/// # Safety
+/// `c` is NULL or a pointer returned by `instantiate::<M>` and not yet freed.
+pub unsafe fn call<M: FmuModel>(
+    c: fmi2Component,
+    func: Func,
+    body: impl FnOnce(&mut CInstance<M>) -> Result<Status, String>,
+) -> fmi2Status {
+    if c.is_null() {
+        return fmi2Status_fmi2Error;
+    }
+    let inst = &mut *(c as *mut CInstance<M>);
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        inst.check_allowed(func)?;
+        body(inst)
+    }));
+    match outcome {
+        Ok(Ok(status)) => to_status(status),
+        Ok(Err(reason)) => {
+            let _ = catch_unwind(AssertUnwindSafe(|| inst.fail(func, &reason)));
+            fmi2Status_fmi2Error
+        }
+        Err(payload) => {
+            let reason = panic_text(payload.as_ref());
+            let _ = catch_unwind(AssertUnwindSafe(|| inst.fail_fatally(func, &reason)));
+            fmi2Status_fmi2Fatal
+        }
+    }
+}
+
+/// A C array as a slice; NULL is accepted only for an empty array.
+unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if p.is_null() {
+        return Err(format!("{what} is NULL but its length is {n}"));
+    }
+    if n.checked_mul(std::mem::size_of::<T>()).is_none_or(|b| b > isize::MAX as usize) {
+        return Err(format!("{what} has an impossible length {n}"));
+    }
+    Ok(std::slice::from_raw_parts(p, n))
+}
+
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
+    slice(p as *const T, n, what)?;
+    Ok(if n == 0 { &mut [] } else { std::slice::from_raw_parts_mut(p, n) })
+}
+
+unsafe fn text<'a>(p: fmi2String, what: &str) -> Result<&'a str, String> {
+    if p.is_null() {
+        return Err(format!("{what} is NULL"));
+    }
+    CStr::from_ptr(p).to_str().map_err(|_| format!("{what} is not valid UTF-8"))
+}
+
+unsafe fn out<'a, T>(p: *mut T, what: &str) -> Result<&'a mut T, String> {
+    p.as_mut().ok_or_else(|| format!("{what} is NULL"))
+}
+
+pub fn types_platform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+pub fn version() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// # Safety
+/// Every pointer is NULL or valid as fmi2Instantiate's contract says.
+pub unsafe fn instantiate<M: FmuModel>(
+    name: fmi2String,
+    fmu_type: fmi2Type,
+    guid: fmi2String,
+    _resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    let made = catch_unwind(AssertUnwindSafe(|| {
+        // Without a logger there is no one to tell why we refuse, nor to tell anything later.
+        let Some(functions) = functions.as_ref() else { return ptr::null_mut() };
+        let Some(callback) = functions.logger else { return ptr::null_mut() };
+        let logger = CLogger { env: functions.componentEnvironment, callback };
+        let shown_name = if name.is_null() { "" } else { CStr::from_ptr(name).to_str().unwrap_or("") };
+        let refuse = |why: String| {
+            logger.log(shown_name, LogStatus::Error, Category::StatusError, &format!("fmi2Instantiate: {why}"));
+            ptr::null_mut()
+        };
+        if shown_name.is_empty() {
+            return refuse("instanceName must be a non-empty UTF-8 string".into());
+        }
+        if fmu_type != fmi2Type_fmi2CoSimulation {
+            return refuse(format!("{} is a Co-Simulation FMU; fmuType {fmu_type} is not supported", M::MODEL_NAME));
+        }
+        match text(guid, "fmuGUID") {
+            Ok(g) if g == M::guid() => {}
+            Ok(g) => {
+                return refuse(format!(
+                    "fmuGUID {g} does not match this binary's {}: the modelDescription.xml belongs to another build",
+                    M::guid()
+                ))
+            }
+            Err(e) => return refuse(e),
+        }
+        let name = shown_name.to_owned();
+        Box::into_raw(Box::new(CInstance::<M>::new(&name, logger, logging_on != 0))) as fmi2Component
+    }));
+    made.unwrap_or(ptr::null_mut())
+}
+
+/// # Safety
+/// `c` is NULL or an instance not yet freed; it is invalid afterwards.
+pub unsafe fn free_instance<M: FmuModel>(c: fmi2Component) {
+    if c.is_null() {
+        return;
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| drop(Box::from_raw(c as *mut CInstance<M>))));
+}
+
+/// # Safety
+/// As `call`; `categories` holds `n` C strings.
+pub unsafe fn set_debug_logging<M: FmuModel>(c: fmi2Component, on: fmi2Boolean, n: usize, categories: *const fmi2String) -> fmi2Status {
+    call::<M>(c, Func::SetDebugLogging, |i| {
+        let names = slice(categories, n, "categories")?
+            .iter()
+            .map(|&p| text(p, "a category name"))
+            .collect::<Result<Vec<_>, _>>()?;
+        i.set_debug_logging(on != 0, &names)
+    })
+}
+
+/// # Safety
+/// As `call`.
+pub unsafe fn setup_experiment<M: FmuModel>(c: fmi2Component, _tol_defined: fmi2Boolean, _tol: fmi2Real, start: fmi2Real, stop_defined: fmi2Boolean, stop: fmi2Real) -> fmi2Status {
+    call::<M>(c, Func::SetupExperiment, |i| i.setup_experiment(start, (stop_defined != 0).then_some(stop)))
+}
+
+/// # Safety
+/// As `call`.
+pub unsafe fn simple<M: FmuModel>(c: fmi2Component, func: Func) -> fmi2Status {
+    call::<M>(c, func, |i| match func {
+        Func::EnterInitializationMode => i.enter_initialization_mode(),
+        Func::ExitInitializationMode => i.exit_initialization_mode(),
+        Func::Terminate => i.terminate(),
+        Func::Reset => i.reset(),
+        other => Err(format!("{} is not a simple call", other.name())),
+    })
+}
+
+/// # Safety
+/// As `call`; `vr` and `value` hold `n` elements.
+pub unsafe fn get_real<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2Real) -> fmi2Status {
+    call::<M>(c, Func::GetValues, |i| {
+        let (vr, value) = (slice(vr, n, "vr")?, slice_mut(value, n, "value")?);
+        i.get(REAL, vr, value, |v| match v {
+            Value::Real(x) => Some(x),
+            Value::Boolean(_) => None,
+        })
+    })
+}
+
+/// # Safety
+/// As `call`; `vr` and `value` hold `n` elements.
+pub unsafe fn get_boolean<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2Boolean) -> fmi2Status {
+    call::<M>(c, Func::GetValues, |i| {
+        let (vr, value) = (slice(vr, n, "vr")?, slice_mut(value, n, "value")?);
+        i.get(Type::Boolean, vr, value, |v| match v {
+            Value::Boolean(b) => Some(b as fmi2Boolean),
+            Value::Real(_) => None,
+        })
+    })
+}
+
+/// # Safety
+/// As `call`; `vr` and `value` hold `n` elements.
+pub unsafe fn set_real<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Real) -> fmi2Status {
+    call::<M>(c, Func::SetValues, |i| i.set(REAL, slice(vr, n, "vr")?, slice(value, n, "value")?, Value::Real))
+}
+
+/// # Safety
+/// As `call`; `vr` and `value` hold `n` elements.
+pub unsafe fn set_boolean<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Boolean) -> fmi2Status {
+    call::<M>(c, Func::SetValues, |i| {
+        i.set(Type::Boolean, slice(vr, n, "vr")?, slice(value, n, "value")?, |b: fmi2Boolean| Value::Boolean(b != 0))
+    })
+}
+
+/// Integer and String access: this FMU has no such variables, so any value reference is
+/// unknown, and an empty request succeeds.
+///
+/// # Safety
+/// As `call`; `vr` holds `n` elements.
+pub unsafe fn no_such_type<M: FmuModel>(c: fmi2Component, func: Func, vr: *const fmi2ValueReference, n: usize, type_name: &'static str) -> fmi2Status {
+    call::<M>(c, func, |_| match slice(vr, n, "vr")?.first() {
+        None => Ok(Status::Ok),
+        Some(vr) => Err(format!("value reference {vr} is not a {type_name} variable: this FMU has none")),
+    })
+}
+
+const REAL: Type = Type::Real { unit: "", display_unit: None, min: None };
+
+/// # Safety
+/// As `call`.
+pub unsafe fn do_step<M: FmuModel>(c: fmi2Component, current: fmi2Real, h: fmi2Real, _no_set_prior: fmi2Boolean) -> fmi2Status {
+    call::<M>(c, Func::DoStep, |i| i.do_step(current, h))
+}
+
+/// A pointer from `fmi2GetFMUstate` back as a snapshot, refusing one that is not live.
+unsafe fn snapshot<'a, M: FmuModel>(state: fmi2FMUstate) -> Result<&'a mut Snapshot<M>, String> {
+    let s = (state as *mut Snapshot<M>).as_mut().ok_or("FMUstate is NULL")?;
+    if s.is_live() {
+        Ok(s)
+    } else {
+        Err("FMUstate is not a live state of this FMU (already freed?)".into())
+    }
+}
+
+/// Stores `s` in `*slot`, reusing the snapshot already there as the standard allows.
+unsafe fn store<M: FmuModel>(slot: *mut fmi2FMUstate, s: Snapshot<M>) -> Result<Status, String> {
+    let slot = out(slot, "FMUstate")?;
+    if slot.is_null() {
+        *slot = Box::into_raw(Box::new(s)) as fmi2FMUstate;
+    } else {
+        *snapshot::<M>(*slot)? = s;
+    }
+    Ok(Status::Ok)
+}
+
+/// # Safety
+/// As `call`; `state` points to NULL or to a state of this FMU.
+pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    call::<M>(c, Func::GetFmuState, |i| store(state, i.snapshot()))
+}
+
+/// # Safety
+/// As `call`; `state` is a state of this FMU.
+pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    call::<M>(c, Func::SetFmuState, |i| i.restore(snapshot::<M>(state)?))
+}
+
+/// # Safety
+/// As `call`; `state` points to NULL or to a state of this FMU, which is invalid afterwards.
+pub unsafe fn free_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    call::<M>(c, Func::FreeFmuState, |_| {
+        let slot = out(state, "FMUstate")?;
+        if !slot.is_null() {
+            snapshot::<M>(*slot)?.retire();
+            drop(Box::from_raw(*slot as *mut Snapshot<M>));
+            *slot = ptr::null_mut();
+        }
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// As `call`; `state` is a state of this FMU.
+pub unsafe fn serialized_size<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+    call::<M>(c, Func::SerializeFmuState, |_| {
+        *out(size, "size")? = snapshot::<M>(state)?.serialize().len();
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// As `call`; `bytes` holds `size` bytes.
+pub unsafe fn serialize<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
+    call::<M>(c, Func::SerializeFmuState, |_| {
+        let data = snapshot::<M>(state)?.serialize();
+        let target = slice_mut(bytes as *mut u8, size, "serializedState")?;
+        if target.len() < data.len() {
+            return Err(format!("serializedState has {size} bytes; fmi2SerializedFMUstateSize asked for {}", data.len()));
+        }
+        target[..data.len()].copy_from_slice(&data);
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// As `call`; `bytes` holds `size` bytes; `state` points to NULL or to a state of this FMU.
+pub unsafe fn deserialize<M: FmuModel>(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+    call::<M>(c, Func::DeserializeFmuState, |_| {
+        let s = Snapshot::<M>::deserialize(slice(bytes as *const u8, size, "serializedState")?)?;
+        store(state, s)
+    })
+}
+
+/// A function whose capability flag is false in modelDescription.xml.
+///
+/// # Safety
+/// As `call`.
+pub unsafe fn unsupported<M: FmuModel>(c: fmi2Component, func: Func, why: &'static str) -> fmi2Status {
+    call::<M>(c, func, |_| Err(why.to_owned()))
+}
+
+/// # Safety
+/// As `call`; `value` points to writable memory.
+pub unsafe fn get_real_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+    call::<M>(c, Func::GetStatus, |i| {
+        if kind != fmi2StatusKind_fmi2LastSuccessfulTime {
+            return Ok(Status::Discard);
+        }
+        *out(value, "value")? = i.last_successful_time();
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// As `call`; `value` points to writable memory.
+pub unsafe fn get_boolean_status<M: FmuModel>(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+    call::<M>(c, Func::GetStatus, |_| {
+        if kind != fmi2StatusKind_fmi2Terminated {
+            return Ok(Status::Discard);
+        }
+        // The slave never asks to end the simulation early.
+        *out(value, "value")? = fmi2False as fmi2Boolean;
+        Ok(Status::Ok)
+    })
+}
+
+/// Status kinds that only an asynchronous slave has: fmi2Discard, as the standard says for
+/// "status not available".
+///
+/// # Safety
+/// As `call`.
+pub unsafe fn no_status<M: FmuModel>(c: fmi2Component) -> fmi2Status {
+    call::<M>(c, Func::GetStatus, |_| Ok(Status::Discard))
+}

@@ -1,0 +1,131 @@
+//! A generic FMI 2.0 Co-Simulation boundary. Any model that implements [`FmuModel`] gets the
+//! C API (through [`export_fmi2!`](crate::export_fmi2)), the state machine, logging, FMU
+//! states and a modelDescription.xml generated from its variable table.
+
+pub mod description;
+pub mod exports;
+pub mod guard;
+pub mod instance;
+pub mod logger;
+pub mod state;
+
+pub use instance::{Instance, Phase};
+
+/// FMI 2.0 causality of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+}
+
+/// FMI 2.0 variability of a variable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// The FMI type of a variable, with what only that type has.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Type {
+    /// A Real in SI `unit`; `display_unit` is one that `FmuModel::units` declares for it.
+    Real { unit: &'static str, display_unit: Option<&'static str>, min: Option<f64> },
+    Boolean,
+}
+
+/// One row of a model's variable table: everything modelDescription.xml says about a
+/// variable, and the key by which the model reads or writes it. Start values are not in the
+/// table: they are read from a fresh model, so the XML cannot disagree with the code.
+#[derive(Debug, Clone, Copy)]
+pub struct Variable<K: 'static> {
+    pub vr: u32,
+    pub name: &'static str,
+    pub ty: Type,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub description: &'static str,
+    /// Names of the inputs and parameters this output or calculated parameter is computed
+    /// from. In step mode only the inputs among them count (ModelStructure/Outputs); at
+    /// initialization all of them (ModelStructure/InitialUnknowns).
+    pub depends_on: &'static [&'static str],
+    pub key: K,
+}
+
+impl<K> Variable<K> {
+    /// Whether the master may give this variable a value (a start value, an input, a parameter).
+    pub fn is_settable(&self) -> bool {
+        matches!(self.causality, Causality::Parameter | Causality::Input)
+    }
+}
+
+/// A unit in UnitDefinitions: SI base-unit exponents and the display units derived from it.
+#[derive(Debug, Clone, Copy)]
+pub struct Unit {
+    pub name: &'static str,
+    /// Exponents of kg, m, s, A, K, mol, cd, rad.
+    pub base: [i8; 8],
+    /// (name, factor): display value = factor * value.
+    pub display: &'static [(&'static str, f64)],
+}
+
+/// FMI's DefaultExperiment.
+#[derive(Debug, Clone, Copy)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub step_size: f64,
+}
+
+/// A value of a variable, tagged with its FMI type.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Boolean(bool),
+}
+
+/// What a model asks the boundary to tell the user during a step.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Notice {
+    /// Something the user must know, such as leaving the model's range of validity.
+    Warning(String),
+    /// Something that happened, such as returning into the range of validity.
+    Event(String),
+}
+
+/// A model as the FMI boundary sees it. It never sees pointers or fmi2 types.
+pub trait FmuModel: Clone + 'static {
+    /// Identifies a variable for `get` and `set`.
+    type Key: Copy + std::fmt::Debug + 'static;
+
+    const MODEL_NAME: &'static str;
+    const MODEL_IDENTIFIER: &'static str;
+    const DESCRIPTION: &'static str;
+    const VERSION: &'static str;
+
+    fn variables() -> &'static [Variable<Self::Key>];
+    fn units() -> &'static [Unit];
+    fn default_experiment() -> DefaultExperiment;
+    /// The GUID: a hash of the model description, cached by the implementor.
+    fn guid() -> &'static str;
+
+    /// The model with every start value.
+    fn new() -> Self;
+    /// The current value of a variable.
+    fn get(&mut self, key: Self::Key) -> Result<Value, String>;
+    /// Sets a variable; refuses a value that can never be valid (NaN, negative speed).
+    fn set(&mut self, key: Self::Key, value: Value) -> Result<(), String>;
+    /// Checks the whole parameter set; called when initialization ends and after a tunable
+    /// parameter changes during the simulation.
+    fn validate(&self) -> Result<(), String>;
+    /// Advances from `time` by `h` with the inputs held, reporting notices through `notify`.
+    fn do_step(&mut self, time: f64, h: f64, notify: &mut dyn FnMut(Notice)) -> Result<(), String>;
+
+    /// Appends the model's complete state to `out`.
+    fn serialize(&self, out: &mut Vec<u8>);
+    /// Rebuilds a model from what `serialize` wrote; refuses anything else.
+    fn deserialize(bytes: &[u8]) -> Result<Self, String>;
+}

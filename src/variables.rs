@@ -1,0 +1,168 @@
+//! THE table of the FMU's variables. modelDescription.xml, the get/set code, the FMU-state
+//! serialization and the documentation are all generated from it. Value references are
+//! explicit and stable: users' models and scripts refer to them.
+
+use std::f64::consts::PI;
+
+use crate::fmi2::{Causality, Type, Unit, Variability, Variable};
+
+/// What a variable is on the model side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    // Inputs
+    Delta,
+    Vx,
+    // Outputs
+    YawRate,
+    PackAngle,
+    Sideslip,
+    Ay,
+    Vy,
+    PackRate,
+    PackMoment,
+    AlphaFront,
+    AlphaRear,
+    FyFront,
+    FyRear,
+    PackStrokeExceeded,
+    LinearRangeExceeded,
+    // Parameters
+    M,
+    Mb,
+    Iz,
+    Izb,
+    A,
+    B,
+    Caf,
+    Car,
+    Kb,
+    Cb,
+    Lc,
+    E1,
+    E2,
+    PackStrokeMax,
+    PackLocked,
+    VxLow,
+    AyLinearMax,
+    // Calculated parameters
+    Wheelbase,
+    SpringStiffness,
+    DamperCoefficient,
+    PackDampingRatio,
+    PackNaturalFrequency,
+    UndersteerGradient,
+}
+
+use Causality::{CalculatedParameter as Calc, Input, Output, Parameter};
+use Quantity as Q;
+use Variability::{Continuous, Discrete, Fixed, Tunable};
+
+const fn real(
+    vr: u32,
+    name: &'static str,
+    unit: &'static str,
+    display_unit: Option<&'static str>,
+    causality: Causality,
+    variability: Variability,
+    key: Quantity,
+    depends_on: &'static [&'static str],
+    description: &'static str,
+) -> Variable<Quantity> {
+    Variable { vr, name, ty: Type::Real { unit, display_unit, min: None }, causality, variability, description, depends_on, key }
+}
+
+const fn boolean(
+    vr: u32,
+    name: &'static str,
+    causality: Causality,
+    variability: Variability,
+    key: Quantity,
+    depends_on: &'static [&'static str],
+    description: &'static str,
+) -> Variable<Quantity> {
+    Variable { vr, name, ty: Type::Boolean, causality, variability, description, depends_on, key }
+}
+
+/// A Real with a lower bound that importers can enforce in their parameter dialogs.
+const fn at_least(mut v: Variable<Quantity>, min: f64) -> Variable<Quantity> {
+    if let Type::Real { unit, display_unit, .. } = v.ty {
+        v.ty = Type::Real { unit, display_unit, min: Some(min) };
+    }
+    v
+}
+
+const DEG: Option<&str> = Some("deg");
+const DEG_S: Option<&str> = Some("deg/s");
+
+/// What the axle slip angles and forces are computed from, besides the state.
+const FRONT_TYRE: &[&str] = &["delta", "vx", "a", "Caf", "vxLow"];
+const REAR_TYRE: &[&str] = &["vx", "b", "Car", "vxLow"];
+/// Everything dvy/dt is computed from: the whole model.
+const WHOLE_MODEL: &[&str] =
+    &["delta", "vx", "m", "mb", "Iz", "Izb", "a", "b", "Caf", "Car", "Kb", "Cb", "e1", "e2", "packLocked", "vxLow"];
+
+pub static VARIABLES: [Variable<Quantity>; 38] = [
+    real(1, "delta", "rad", DEG, Input, Continuous, Q::Delta, &[], "Front wheel steer angle, positive to the left"),
+    at_least(real(2, "vx", "m/s", Some("km/h"), Input, Continuous, Q::Vx, &[], "Longitudinal speed, forward (>= 0)"), 0.0),
+    real(10, "yawRate", "rad/s", DEG_S, Output, Continuous, Q::YawRate, &[], "Yaw rate r of the body, positive turning left"),
+    real(11, "packAngle", "rad", DEG, Output, Continuous, Q::PackAngle, &[], "Pack yaw angle psi_b relative to the body"),
+    real(12, "sideslip", "rad", DEG, Output, Continuous, Q::Sideslip, &["vx", "vxLow"], "Sideslip angle at O, atan2(vy, vx) (vx taken as at least vxLow)"),
+    real(13, "ay", "m/s2", Some("g"), Output, Continuous, Q::Ay, WHOLE_MODEL, "Lateral acceleration at O, dvy/dt + vx r"),
+    real(14, "vy", "m/s", None, Output, Continuous, Q::Vy, &[], "Lateral velocity of O in the body frame"),
+    real(15, "packRate", "rad/s", DEG_S, Output, Continuous, Q::PackRate, &[], "Pack yaw rate r_b relative to the body"),
+    real(16, "packMoment", "N.m", None, Output, Continuous, Q::PackMoment, &[], "Moment of the pack's spring-dampers on the body, Kb psi_b + Cb r_b (0 when locked)"),
+    real(17, "alphaFront", "rad", DEG, Output, Continuous, Q::AlphaFront, FRONT_TYRE, "Front axle slip angle, (vy + a r)/vx - delta"),
+    real(18, "alphaRear", "rad", DEG, Output, Continuous, Q::AlphaRear, REAR_TYRE, "Rear axle slip angle, (vy - b r)/vx"),
+    real(19, "FyFront", "N", None, Output, Continuous, Q::FyFront, FRONT_TYRE, "Front axle lateral force, -Caf alphaFront"),
+    real(20, "FyRear", "N", None, Output, Continuous, Q::FyRear, REAR_TYRE, "Rear axle lateral force, -Car alphaRear"),
+    boolean(30, "packStrokeExceeded", Output, Discrete, Q::PackStrokeExceeded, &[], "True while |packAngle| > packStrokeMax at the communication point: the pack would hit its cavity"),
+    boolean(31, "linearRangeExceeded", Output, Discrete, Q::LinearRangeExceeded, &[], "True while |ay| > ayLinearMax at the communication point: linear tyres are no longer credible"),
+    at_least(real(100, "m", "kg", None, Parameter, Fixed, Q::M, &[], "Total vehicle mass, pack included"), 0.0),
+    at_least(real(101, "mb", "kg", None, Parameter, Fixed, Q::Mb, &[], "Battery pack mass"), 0.0),
+    at_least(real(102, "Iz", "kg.m2", None, Parameter, Fixed, Q::Iz, &[], "Yaw inertia of the body about O plus the pack's own yaw inertia about its centre"), 0.0),
+    at_least(real(103, "Izb", "kg.m2", None, Parameter, Fixed, Q::Izb, &[], "Yaw inertia of the pack about its own centre of mass"), 0.0),
+    real(104, "a", "m", None, Parameter, Fixed, Q::A, &[], "Distance from O (centre of mass without the pack) to the front axle"),
+    real(105, "b", "m", None, Parameter, Fixed, Q::B, &[], "Distance from O to the rear axle"),
+    at_least(real(106, "Caf", "N/rad", Some("N/deg"), Parameter, Fixed, Q::Caf, &[], "Front axle cornering stiffness (positive)"), 0.0),
+    at_least(real(107, "Car", "N/rad", Some("N/deg"), Parameter, Fixed, Q::Car, &[], "Rear axle cornering stiffness (positive)"), 0.0),
+    at_least(real(108, "Kb", "N.m/rad", Some("N.m/deg"), Parameter, Tunable, Q::Kb, &[], "Rotation stiffness of the pack mount"), 0.0),
+    at_least(real(109, "Cb", "N.m.s/rad", Some("N.m.s/deg"), Parameter, Tunable, Q::Cb, &[], "Rotation damping of the pack mount"), 0.0),
+    at_least(real(110, "lc", "m", None, Parameter, Fixed, Q::Lc, &[], "Moment arm of the two linear spring-damper sets"), 0.0),
+    real(111, "e1", "m", None, Parameter, Fixed, Q::E1, &[], "Pack bearing Orb ahead of O along the body x axis"),
+    real(112, "e2", "m", None, Parameter, Fixed, Q::E2, &[], "Pack centre of mass ahead of Orb along the pack x axis"),
+    at_least(real(113, "packStrokeMax", "rad", DEG, Parameter, Tunable, Q::PackStrokeMax, &[], "Pack stroke: free angle in the cavity, a design limit that raises packStrokeExceeded"), 0.0),
+    boolean(114, "packLocked", Parameter, Fixed, Q::PackLocked, &[], "True: pack bolted to the body, the conventional fixed-pack chassis"),
+    at_least(real(115, "vxLow", "m/s", Some("km/h"), Parameter, Fixed, Q::VxLow, &[], "Low-speed regularisation: below it, tyre slip is divided by vxLow instead of vx"), 0.0),
+    at_least(real(116, "ayLinearMax", "m/s2", Some("g"), Parameter, Tunable, Q::AyLinearMax, &[], "Lateral acceleration above which the linear tyre model is reported as out of range"), 0.0),
+    real(200, "l", "m", None, Calc, Fixed, Q::Wheelbase, &["a", "b"], "Wheelbase a + b"),
+    real(201, "springStiffness", "N/m", None, Calc, Tunable, Q::SpringStiffness, &["Kb", "lc"], "Stiffness kb of each linear spring, Kb / (2 lc^2)"),
+    real(202, "damperCoefficient", "N.s/m", None, Calc, Tunable, Q::DamperCoefficient, &["Cb", "lc"], "Coefficient cb of each linear damper, Cb / (2 lc^2)"),
+    real(203, "packDampingRatio", "1", None, Calc, Tunable, Q::PackDampingRatio, &["Kb", "Cb", "Izb"], "Damping ratio of the pack on a still body, Cb / (2 sqrt(Kb Izb))"),
+    real(204, "packNaturalFrequency", "Hz", None, Calc, Tunable, Q::PackNaturalFrequency, &["Kb", "Izb"], "Undamped natural frequency of the pack on a still body, sqrt(Kb/Izb) / (2 pi)"),
+    real(205, "understeerGradient", "s2/m2", None, Calc, Fixed, Q::UndersteerGradient, &["m", "a", "b", "Caf", "Car"], "Understeer gradient m/l^2 (b/Caf - a/Car); steady yaw gain vx / (l (1 + K vx^2))"),
+];
+
+const RAD_TO_DEG: f64 = 180.0 / PI;
+const DEG_TO_RAD: f64 = PI / 180.0;
+const STANDARD_GRAVITY: f64 = 9.80665;
+
+/// SI units with their exponents of kg, m, s, A, K, mol, cd, rad, and display units.
+pub static UNITS: [Unit; 17] = [
+    Unit { name: "1", base: [0, 0, 0, 0, 0, 0, 0, 0], display: &[] },
+    Unit { name: "rad", base: [0, 0, 0, 0, 0, 0, 0, 1], display: &[("deg", RAD_TO_DEG)] },
+    Unit { name: "rad/s", base: [0, 0, -1, 0, 0, 0, 0, 1], display: &[("deg/s", RAD_TO_DEG)] },
+    Unit { name: "m/s", base: [0, 1, -1, 0, 0, 0, 0, 0], display: &[("km/h", 3.6)] },
+    Unit { name: "m/s2", base: [0, 1, -2, 0, 0, 0, 0, 0], display: &[("g", 1.0 / STANDARD_GRAVITY)] },
+    Unit { name: "kg", base: [1, 0, 0, 0, 0, 0, 0, 0], display: &[] },
+    Unit { name: "kg.m2", base: [1, 2, 0, 0, 0, 0, 0, 0], display: &[] },
+    Unit { name: "m", base: [0, 1, 0, 0, 0, 0, 0, 0], display: &[] },
+    Unit { name: "N", base: [1, 1, -2, 0, 0, 0, 0, 0], display: &[] },
+    Unit { name: "N.m", base: [1, 2, -2, 0, 0, 0, 0, 0], display: &[] },
+    Unit { name: "N/rad", base: [1, 1, -2, 0, 0, 0, 0, -1], display: &[("N/deg", DEG_TO_RAD)] },
+    Unit { name: "N.m/rad", base: [1, 2, -2, 0, 0, 0, 0, -1], display: &[("N.m/deg", DEG_TO_RAD)] },
+    Unit { name: "N.m.s/rad", base: [1, 2, -1, 0, 0, 0, 0, -1], display: &[("N.m.s/deg", DEG_TO_RAD)] },
+    Unit { name: "N/m", base: [1, 0, -2, 0, 0, 0, 0, 0], display: &[] },
+    Unit { name: "N.s/m", base: [1, 0, -1, 0, 0, 0, 0, 0], display: &[] },
+    Unit { name: "Hz", base: [0, 0, -1, 0, 0, 0, 0, 0], display: &[] },
+    Unit { name: "s2/m2", base: [0, -2, 2, 0, 0, 0, 0, 0], display: &[] },
+];

@@ -1,0 +1,71 @@
+"""Shared test data and comparison helpers (imported by the tests; fixtures are in conftest.py)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import reference
+
+KMH = 1.0 / 3.6
+SPEED_100 = 100.0 * KMH
+
+# Parameter sets used across the tests: the paper's design point and offset pivots, for the
+# oscillatable and the fixed chassis.
+CONFIGURATIONS = {
+    "oscillatable": reference.Params(),
+    "fixed": reference.Params(packLocked=True),
+    "oscillatable-offsets": reference.Params(e1=0.15, e2=-0.05),
+    "fixed-offsets": reference.Params(e1=0.15, e2=-0.05, packLocked=True),
+}
+
+# Paper Table 5 (model-spec section 5) and the tolerances the spec says a correct model meets.
+TABLE5 = {
+    "oscillatable": {"gain_0Hz_dB": 15.7, "f_r_Hz": 1.04, "gain_fr_dB": 16.1,
+                     "phase_0.1Hz_deg": -1.61, "phase_1Hz_deg": -18.5, "f_45deg_Hz": 2.05},
+    "fixed": {"gain_0Hz_dB": 15.7, "f_r_Hz": 0.95, "gain_fr_dB": 16.3,
+              "phase_0.1Hz_deg": -1.58, "phase_1Hz_deg": -22.5, "f_45deg_Hz": 1.75},
+}
+TABLE5_TOLERANCE = {"gain_0Hz_dB": 0.06, "f_r_Hz": 0.06, "gain_fr_dB": 0.06,
+                    "phase_0.1Hz_deg": 0.02, "phase_1Hz_deg": 0.1, "f_45deg_Hz": 0.02}
+
+
+def table5_deviations(measured: dict, chassis: str) -> dict:
+    """{indicator: (measured, paper)} for each indicator outside the spec's tolerance."""
+    return {k: (measured[k], paper) for k, paper in TABLE5[chassis].items()
+            if not abs(measured[k] - paper) <= TABLE5_TOLERANCE[k]}
+
+
+def manoeuvre(h: float, duration: float):
+    """A demanding input history on the grid t_k = k h: steer steps and sines, speed ramp.
+
+    delta: +0.02 rad step at 0.5 s, -0.03 rad step at 2 s, plus a 0.7 Hz sine of 0.01 rad from
+    3 s and a 2.3 Hz sine of 0.004 rad from 5 s; vx: 60 km/h, ramp to 120 km/h between 1 s and
+    6 s. One value per step, sampled at the start of the step and held over it.
+    """
+    t = np.arange(round(duration / h)) * h
+    delta = (0.02 * (t >= 0.5) - 0.03 * (t >= 2.0)
+             + 0.01 * np.sin(2 * math.pi * 0.7 * (t - 3.0)) * (t >= 3.0)
+             + 0.004 * np.sin(2 * math.pi * 2.3 * (t - 5.0)) * (t >= 5.0))
+    vx = (60.0 + 60.0 * np.clip((t - 1.0) / 5.0, 0.0, 1.0)) * KMH
+    return delta, vx
+
+
+def assert_signals_match(actual: dict, expected: dict, rtol: float, names=None, context: str = ""):
+    """Every signal equal within rtol relative, with an absolute floor of rtol * peak|expected|
+    so that zero crossings do not demand the impossible. A signal that is identically zero in
+    the reference must be exactly zero."""
+    failures = []
+    for name in names or actual:
+        a, e = np.asarray(actual[name], float), np.asarray(expected[name], float)
+        assert a.shape == e.shape, f"{name}: shape {a.shape} != {e.shape}"
+        atol = rtol * np.max(np.abs(e))
+        err = np.abs(a - e)
+        bad = ~(err <= atol + rtol * np.abs(e))  # NaN counts as bad
+        if bad.any():
+            k = int(np.argmax(np.where(np.isnan(err), np.inf, err)))
+            failures.append(f"{name}: {int(bad.sum())}/{bad.size} samples off, worst at index {k}: "
+                            f"FMU {a[k]!r} vs reference {e[k]!r} (|diff| {err[k]:.3g}, "
+                            f"allowed {atol + rtol * abs(e[k]):.3g})")
+    assert not failures, (context + ": " if context else "") + "; ".join(failures)

@@ -1,0 +1,62 @@
+"""Shared fixtures and comparison helpers of the Python verification suite.
+
+The FMU under test is $FMU_PATH, by default fmus/OscillatablePackChassis.fmu (built by
+`cargo xtask fmu`). A missing FMU makes every test that needs it fail (never skip).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+import reference
+from cases import CONFIGURATIONS
+from fmu_driver import ChassisFmu, fmu_path
+
+
+@pytest.fixture(scope="session")
+def fmu_file():
+    path = fmu_path()
+    if not path.is_file():
+        pytest.fail(
+            f"FMU not found at {path}: run `cargo xtask fmu` from the repository root first "
+            "(or set FMU_PATH to the FMU to test).",
+            pytrace=False,
+        )
+    return path
+
+
+@pytest.fixture(scope="session")
+def chassis_fmu(fmu_file, tmp_path_factory):
+    """The FMU, extracted once for the whole session."""
+    return ChassisFmu(fmu_file, unzip_dir=tmp_path_factory.mktemp("fmu"))
+
+
+@pytest.fixture(scope="session")
+def model_description(chassis_fmu):
+    return chassis_fmu.model_description
+
+
+@pytest.fixture
+def new_driver(chassis_fmu):
+    """Factory of fresh FMU instances (ChassisDriver), freed at the end of the test."""
+    drivers = []
+
+    def make(logging_on: bool = True):
+        driver = chassis_fmu.driver(logging_on=logging_on)
+        drivers.append(driver)
+        return driver
+
+    yield make
+    for driver in drivers:
+        driver.close()
+
+
+@pytest.fixture
+def driver(new_driver):
+    """One fresh FMU instance."""
+    return new_driver()
+
+
+@pytest.fixture(params=list(CONFIGURATIONS), ids=list(CONFIGURATIONS))
+def configuration(request) -> reference.Params:
+    return CONFIGURATIONS[request.param]
