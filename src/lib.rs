@@ -20,3 +20,8 @@ pub const PANIC_TRIGGER_DELTA: f64 = 1234.5;
 pub fn model_description() -> String {
     fmi2::description::model_description::<ExportedModel>()
 }
+
+pub mod documentation;
+
+/// The C header of the exported functions, as cbindgen generated it from `fmi2::exports`.
+pub const C_HEADER: &str = include_str!(concat!(env!("OUT_DIR"), "/OscillatablePackChassis.h"));

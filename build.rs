@@ -1,0 +1,21 @@
+//! Generates the C header of the exported functions with cbindgen, into OUT_DIR. The
+//! committed copy in include/ is compared with it by a test, so it cannot drift.
+use std::{env, path::PathBuf};
+
+fn main() {
+    let crate_dir = PathBuf::from(env::var("CARGO_MANIFEST_DIR").expect("set by cargo"));
+    let exports = crate_dir.join("src/fmi2/exports.rs");
+    let config = cbindgen::Config::from_file(crate_dir.join("cbindgen.toml")).expect("cbindgen.toml is valid");
+    let out = PathBuf::from(env::var("OUT_DIR").expect("set by cargo")).join("OscillatablePackChassis.h");
+    cbindgen::Builder::new()
+        .with_config(config)
+        .with_src(&exports)
+        .generate()
+        .expect("cbindgen reads src/fmi2/exports.rs")
+        .write_to_file(&out);
+    // fmi-sys links a small C logger (callback_log) that would otherwise be exported from
+    // the FMU next to the fmi2 functions: keep every symbol from static archives local.
+    println!("cargo:rustc-cdylib-link-arg=-Wl,--exclude-libs,ALL");
+    println!("cargo:rerun-if-changed=src/fmi2/exports.rs");
+    println!("cargo:rerun-if-changed=cbindgen.toml");
+}
