@@ -1,5 +1,6 @@
 //! Generates the C header of the exported functions with cbindgen, into OUT_DIR. The
-//! committed copy in include/ is compared with it by a test, so it cannot drift.
+//! committed copy in include/ is compared with it by a test, so it cannot drift. Also builds
+//! the C logger shim of the tests.
 use std::{env, path::PathBuf};
 
 fn main() {
@@ -16,6 +17,10 @@ fn main() {
     // fmi-sys links a small C logger (callback_log) that would otherwise be exported from
     // the FMU next to the fmi2 functions: keep every symbol from static archives local.
     println!("cargo:rustc-cdylib-link-arg=-Wl,--exclude-libs,ALL");
+    // The tests' C logger shim: built here, linked only by the tests that name it.
+    cc::Build::new().file(crate_dir.join("tests/support/capture_logger.c")).cargo_metadata(false).compile("fmu_test_logger");
+    println!("cargo:rustc-link-search=native={}", env::var("OUT_DIR").expect("set by cargo"));
+    println!("cargo:rerun-if-changed=tests/support/capture_logger.c");
     println!("cargo:rerun-if-changed=src/fmi2/exports.rs");
     println!("cargo:rerun-if-changed=cbindgen.toml");
 }
