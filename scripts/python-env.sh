@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# Create (or refresh) the Python virtual environment .venv at the repository root with the
-# pinned packages of tests/python/requirements.txt, then print the path of the venv's python.
+# Create or refresh the Python virtual environment .venv at the repository root with the
+# pinned packages of tests/python/requirements.txt, then print the path of the venv's python:
 #
-#   .venv/bin/python is then used as:  "$(scripts/python-env.sh)" -m pytest tests/python
+#     "$(scripts/python-env.sh)" -m pytest tests/python
 #
-# Idempotent: a stamp inside .venv holds a hash of requirements.txt (and of the interpreter
-# version); when it matches, nothing is installed and only the python path is printed.
-# Progress messages go to stderr so that stdout carries the path alone.
+# Idempotent and quiet when nothing is to do: a stamp inside .venv holds a hash of
+# requirements.txt and of the interpreter's version; when it matches, the script only prints
+# the path. Progress goes to stderr, so stdout carries the path alone.
+# PYTHON=/path/to/python3 chooses the interpreter (default: python3 on PATH).
 set -euo pipefail
 
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -20,15 +21,15 @@ say() { echo "python-env: $*" >&2; }
 command -v "$python" >/dev/null 2>&1 || { say "error: $python not found"; exit 1; }
 [ -f "$requirements" ] || { say "error: $requirements is missing"; exit 1; }
 
-# What the installed environment must correspond to: the requirements and the interpreter.
-wanted="$( { cat "$requirements"; "$python" -c 'import sys; print(sys.version)'; } | sha256sum | cut -d' ' -f1)"
+version() { "$1" -c 'import sys; print(sys.version)'; }
+wanted="$( { cat "$requirements"; version "$python"; } | sha256sum | cut -d' ' -f1)"
 
 if [ -x "$venv/bin/python" ] && [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$wanted" ]; then
     echo "$venv/bin/python"
     exit 0
 fi
 
-# Debian's python3 ships venv without ensurepip; the python3-venv package brings it.
+# Debian's python3 has venv without ensurepip until the python3-venv package is installed.
 if ! "$python" -c 'import ensurepip, venv' >/dev/null 2>&1; then
     if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
         say "installing python3-venv with apt-get"
@@ -41,10 +42,10 @@ if ! "$python" -c 'import ensurepip, venv' >/dev/null 2>&1; then
     fi
 fi
 
-# A venv whose interpreter changed is rebuilt from scratch; one that is only out of date is
-# updated in place (pip installs exactly the pinned versions).
-if [ -d "$venv" ] && ! "$venv/bin/python" -c 'import sys' >/dev/null 2>&1; then
-    say "removing a broken $venv"
+# A venv that does not run, or runs another interpreter version, is rebuilt from scratch; one
+# that is only out of date is updated in place (pip installs exactly the pinned versions).
+if [ -e "$venv" ] && ! { [ -x "$venv/bin/python" ] && [ "$(version "$venv/bin/python" 2>/dev/null)" = "$(version "$python")" ]; }; then
+    say "removing $venv (missing or different interpreter)"
     rm -rf "$venv"
 fi
 if [ ! -x "$venv/bin/python" ]; then
@@ -54,8 +55,7 @@ fi
 
 say "installing $(basename "$requirements") into $venv"
 rm -f "$stamp"
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check --upgrade pip >&2
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$requirements" >&2
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-input -r "$requirements" >&2
 echo "$wanted" > "$stamp"
 
 echo "$venv/bin/python"

@@ -95,8 +95,10 @@ const DEG: Option<&str> = Some("deg");
 const DEG_S: Option<&str> = Some("deg/s");
 
 /// What the axle slip angles and forces are computed from, besides the state.
-const FRONT_TYRE: &[&str] = &["delta", "vx", "a", "Caf", "vxLow"];
-const REAR_TYRE: &[&str] = &["vx", "b", "Car", "vxLow"];
+const FRONT_SLIP: &[&str] = &["delta", "vx", "a", "vxLow"];
+const REAR_SLIP: &[&str] = &["vx", "b", "vxLow"];
+const FRONT_FORCE: &[&str] = &["delta", "vx", "a", "Caf", "vxLow"];
+const REAR_FORCE: &[&str] = &["vx", "b", "Car", "vxLow"];
 /// Everything dvy/dt is computed from: the whole model.
 const WHOLE_MODEL: &[&str] =
     &["delta", "vx", "m", "mb", "Iz", "Izb", "a", "b", "Caf", "Car", "Kb", "Cb", "e1", "e2", "packLocked", "vxLow"];
@@ -111,10 +113,10 @@ pub static VARIABLES: [Variable<Quantity>; 38] = [
     real(14, "vy", "m/s", None, Output, Continuous, Q::Vy, &[], "Lateral velocity of O in the body frame"),
     real(15, "packRate", "rad/s", DEG_S, Output, Continuous, Q::PackRate, &[], "Pack yaw rate r_b relative to the body"),
     real(16, "packMoment", "N.m", None, Output, Continuous, Q::PackMoment, &[], "Moment of the pack's spring-dampers on the body, Kb psi_b + Cb r_b (0 when locked)"),
-    real(17, "alphaFront", "rad", DEG, Output, Continuous, Q::AlphaFront, FRONT_TYRE, "Front axle slip angle, (vy + a r)/vx - delta"),
-    real(18, "alphaRear", "rad", DEG, Output, Continuous, Q::AlphaRear, REAR_TYRE, "Rear axle slip angle, (vy - b r)/vx"),
-    real(19, "FyFront", "N", None, Output, Continuous, Q::FyFront, FRONT_TYRE, "Front axle lateral force, -Caf alphaFront"),
-    real(20, "FyRear", "N", None, Output, Continuous, Q::FyRear, REAR_TYRE, "Rear axle lateral force, -Car alphaRear"),
+    real(17, "alphaFront", "rad", DEG, Output, Continuous, Q::AlphaFront, FRONT_SLIP, "Front axle slip angle, (vy + a r)/vx - delta"),
+    real(18, "alphaRear", "rad", DEG, Output, Continuous, Q::AlphaRear, REAR_SLIP, "Rear axle slip angle, (vy - b r)/vx"),
+    real(19, "FyFront", "N", None, Output, Continuous, Q::FyFront, FRONT_FORCE, "Front axle lateral force, -Caf alphaFront"),
+    real(20, "FyRear", "N", None, Output, Continuous, Q::FyRear, REAR_FORCE, "Rear axle lateral force, -Car alphaRear"),
     boolean(30, "packStrokeExceeded", Output, Discrete, Q::PackStrokeExceeded, &[], "True while |packAngle| > packStrokeMax at the communication point: the pack would hit its cavity"),
     boolean(31, "linearRangeExceeded", Output, Discrete, Q::LinearRangeExceeded, &[], "True while |ay| > ayLinearMax at the communication point: linear tyres are no longer credible"),
     at_least(real(100, "m", "kg", None, Parameter, Fixed, Q::M, &[], "Total vehicle mass, pack included"), 0.0),

@@ -31,10 +31,21 @@ TABLE5_TOLERANCE = {"gain_0Hz_dB": 0.06, "f_r_Hz": 0.06, "gain_fr_dB": 0.06,
                     "phase_0.1Hz_deg": 0.02, "phase_1Hz_deg": 0.1, "f_45deg_Hz": 0.02}
 
 
+# How closely the sine-dwell measurement (fmu_frequency_response.py) reproduces the exact
+# indicators of the linear model: its own accuracy, shown on the reference stand-in.
+MEASUREMENT_ACCURACY = {"gain_0Hz_dB": 1e-6, "f_r_Hz": 0.005, "gain_fr_dB": 0.001,
+                        "phase_0.1Hz_deg": 0.001, "phase_1Hz_deg": 0.005, "f_45deg_Hz": 0.002}
+
+
+def indicator_deviations(measured: dict, target: dict, tolerance: dict) -> dict:
+    """{indicator: (measured, target)} for each indicator off by more than its tolerance."""
+    return {k: (measured[k], target[k]) for k, tol in tolerance.items()
+            if not abs(measured[k] - target[k]) <= tol}
+
+
 def table5_deviations(measured: dict, chassis: str) -> dict:
-    """{indicator: (measured, paper)} for each indicator outside the spec's tolerance."""
-    return {k: (measured[k], paper) for k, paper in TABLE5[chassis].items()
-            if not abs(measured[k] - paper) <= TABLE5_TOLERANCE[k]}
+    """Indicators outside the spec's tolerance around the paper's Table 5."""
+    return indicator_deviations(measured, TABLE5[chassis], TABLE5_TOLERANCE)
 
 
 def manoeuvre(h: float, duration: float):

@@ -13,16 +13,30 @@ from cases import CONFIGURATIONS
 from fmu_driver import ChassisFmu, fmu_path
 
 
+class FmuMissing(Exception):
+    """The FMU under test does not exist."""
+
+
 @pytest.fixture(scope="session")
 def fmu_file():
     path = fmu_path()
     if not path.is_file():
-        pytest.fail(
+        raise FmuMissing(
             f"FMU not found at {path}: run `cargo xtask fmu` from the repository root first "
-            "(or set FMU_PATH to the FMU to test).",
-            pytrace=False,
+            "(or set FMU_PATH to the FMU to test)."
         )
     return path
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """A missing FMU is the test's failure, not a fixture error and never a skip: report it
+    as a failed test with the message alone."""
+    outcome = yield
+    report = outcome.get_result()
+    if report.when == "setup" and call.excinfo is not None and call.excinfo.errisinstance(FmuMissing):
+        report.when = "call"
+        report.longrepr = str(call.excinfo.value)
 
 
 @pytest.fixture(scope="session")

@@ -13,8 +13,10 @@ the input by h/2 (a phase error of w h / 2, 0.18 deg at 1 Hz with h = 1 ms). Hol
 taken at t_k + h/2 instead makes the staircase's fundamental exactly A sinc(w h / 2) sin(w t),
 i.e. in phase with the ideal sine and only scaled, so we divide by sinc(w h / 2). What remains
 is the staircase's harmonics near k/h, which the sampling of the output on the same grid aliases
-back onto w. For this model that error is about 0.7 h^2 [h in s] relative (7e-5 and 0.004 deg at
-h = 10 ms, 3e-6 and 0.0002 deg at h = 2 ms, whatever the frequency), hence `max_step` = 2 ms.
+back onto w. For this model that error is about 1.1 w h^2 relative in gain and as many radians
+in phase (w in rad/s, h in s; measured on the analytic model: 3e-6 / 0.0002 deg at 0.1 Hz,
+3e-5 / 0.0015 deg at 1 Hz, 6e-5 / 0.0025 deg at 2 Hz with h = 2 ms), hence `max_step` = 2 ms:
+some 50 times inside paper Table 5's tolerances.
 
 Transients: the slowest mode of the oscillatable chassis at 100 km/h decays at 1.54 1/s, so
 10 s of settling leaves ~2e-7 of it; the fit is repeated over the preceding window of the same

@@ -12,7 +12,8 @@ import pytest
 
 import fmu_frequency_response as fr
 import reference
-from cases import CONFIGURATIONS, SPEED_100, assert_signals_match, manoeuvre
+from cases import (CONFIGURATIONS, MEASUREMENT_ACCURACY, SPEED_100, assert_signals_match,
+                   indicator_deviations, manoeuvre)
 from fmu_driver import ChassisDriver
 from reference_slave import VARIABLES, ReferenceSlave
 
@@ -63,8 +64,6 @@ def test_table5_indicators_through_the_driver_match_the_analytic_ones(stand_in):
     p = CONFIGURATIONS["oscillatable"]
     measured = fr.table5_indicators(stand_in, SPEED_100, p.start_values())
     exact = reference.table5_indicators(p, SPEED_100)
-    tolerance = {"gain_0Hz_dB": 1e-6, "f_r_Hz": 0.005, "gain_fr_dB": 0.001,
-                 "phase_0.1Hz_deg": 0.001, "phase_1Hz_deg": 0.005, "f_45deg_Hz": 0.002}
-    off = {k: (measured[k], exact[k]) for k, tol in tolerance.items() if not abs(measured[k] - exact[k]) <= tol}
+    off = indicator_deviations(measured, exact, MEASUREMENT_ACCURACY)
     assert not off, f"(measured, analytic): {off}"
     assert measured["evaluations"] <= 25  # the search stays cheap enough for the FMU suite

@@ -125,3 +125,44 @@ def test_negative_mass_is_refused_at_the_latest_by_exit_initialization_mode(driv
     assert records, "the logger heard nothing"
     assert any(re.search(r"\bm\b|mass", r.message) for r in records), f"no message names m: {records}"
 
+
+
+@pytest.mark.parametrize("name, value", [("m", 1600.0), ("packLocked", True), ("e1", 0.1)])
+def test_fixed_parameters_are_refused_after_initialisation(driver, name, value):
+    """Only inputs and tunable parameters may change during the simulation (FMI 2.0 state
+    machine); a fixed parameter set then must be refused, not silently taken or ignored."""
+    driver.initialise({}, delta=0.0, vx=SPEED_100)
+    driver.step(0.0, SPEED_100, H)
+    with pytest.raises(FMICallException) as raised:
+        driver.set_values({name: value})
+    assert raised.value.status == fmi2Error
+    assert any(name in r.message for r in error_records(driver)), driver.log
+
+
+def test_accumulated_communication_time_is_accepted(driver):
+    """Importers often accumulate t += h; 0.1 added 50 times is not 5.0 exactly, and the FMU
+    must take such communication points as the end of the previous step."""
+    driver.initialise({}, delta=0.01, vx=SPEED_100)
+    t = 0.0
+    for _ in range(50):
+        driver.step(0.01, SPEED_100, 0.1, t=t)
+        t += 0.1
+    assert t != 5.0
+    assert np.isfinite(driver.get(OUTPUTS)).all()
+
+
+def test_two_instances_do_not_share_state(new_driver):
+    """Two instances stepped alternately, with different parameters and inputs, each follow
+    their own reference (no global state in the shared library)."""
+    first, second = new_driver(), new_driver()
+    p1, p2 = CONFIGURATIONS["oscillatable"], CONFIGURATIONS["fixed-offsets"]
+    first.initialise(p1.start_values(), delta=DELTA[0], vx=VX[0])
+    second.initialise(p2.start_values(), delta=-DELTA[0], vx=VX[-1])
+    ref1, ref2 = reference.ZohStepper(p1), reference.ZohStepper(p2)
+    for k in range(200):
+        first.step(DELTA[k], VX[k], H, t=k * H)
+        second.step(-DELTA[k], VX[-1], H, t=k * H)
+        ref1.step(DELTA[k], VX[k], H)
+        ref2.step(-DELTA[k], VX[-1], H)
+    assert first.get(["yawRate"])[0] == pytest.approx(ref1.outputs(DELTA[199], VX[199])["yawRate"], rel=1e-9)
+    assert second.get(["yawRate"])[0] == pytest.approx(ref2.outputs(-DELTA[199], VX[-1])["yawRate"], rel=1e-9)

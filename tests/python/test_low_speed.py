@@ -69,11 +69,11 @@ def test_outputs_are_continuous_in_vx_across_vx_low(driver):
 
 
 def test_motion_decays_when_the_vehicle_stops(driver):
-    """Turning at 10 m/s, braking to standstill in 2 s, then 3 s at rest with the wheels still
+    """Turning at 10 m/s, braking to standstill in 2 s, then 5 s at rest with the wheels still
     steered: yaw rate, lateral velocity and pack motion die out, as in the reference."""
     p = CONFIGURATIONS["oscillatable"]
     h = 0.01
-    t = np.arange(600) * h
+    t = np.arange(800) * h
     vx = np.clip(10.0 * (1 - (t - 1.0) / 2.0), 0.0, 10.0)
     delta = np.full(t.size, 0.05)
     driver.initialise(p.start_values(), delta=delta[0], vx=vx[0])

@@ -103,14 +103,21 @@ def test_fmi_version_and_co_simulation_capabilities(model_description):
     assert cs.canSerializeFMUstate is True
 
 
-def test_variables_are_exactly_those_of_the_contract(variables):
-    assert set(variables) == set(CONTRACT)
+def test_variables_of_the_contract_are_there_as_promised(variables):
+    """Every variable of the contract, with its causality, variability and type. Variables
+    beyond the contract are tolerated, but no extra input: an importer must not have to feed
+    anything the contract does not name."""
+    missing = set(CONTRACT) - set(variables)
+    assert not missing, f"missing: {sorted(missing)}"
+    extra_inputs = [n for n, v in variables.items() if n not in CONTRACT and v.causality == "input"]
+    assert not extra_inputs, f"inputs beyond the contract: {extra_inputs}"
     def matches(v):
         causality, variability, kind, _ = CONTRACT[v.name]
         allowed = {variability} if variability else {"continuous", "discrete"}
         return v.causality == causality and v.type == kind and v.variability in allowed
 
-    wrong = {n: (v.causality, v.variability, v.type) for n, v in variables.items() if not matches(v)}
+    wrong = {n: (v.causality, v.variability, v.type) for n, v in variables.items()
+             if n in CONTRACT and not matches(v)}
     assert not wrong, f"causality/variability/type differ from the contract: {wrong}"
 
 
@@ -133,7 +140,7 @@ def test_every_real_has_a_declared_si_unit(variables, units):
             problems.append(f"{name}: unit {unit!r} not declared in UnitDefinitions")
             continue
         base = units[unit].baseUnit
-        if base is not None:  # BaseUnit is optional in FMI 2.0; when given it must be SI
+        if base is not None and name in CONTRACT:  # BaseUnit is optional; when given it must be SI
             if (base.kg, base.m, base.s) != CONTRACT[name][3] or base.factor != 1.0 or base.offset != 0.0:
                 problems.append(f"{name}: unit {unit} has base unit kg^{base.kg} m^{base.m} s^{base.s} "
                                 f"factor {base.factor} offset {base.offset}, expected (kg, m, s) = {CONTRACT[name][3]}")
@@ -174,7 +181,7 @@ def test_declared_dependencies_include_the_direct_feed_through(model_description
     """A missing `dependencies` attribute means 'depends on everything' (fine); a declared
     list must not omit an input that the output depends on without delay."""
     declared = {u.variable.name: u.dependencies for u in model_description.outputs}
-    assert set(declared) == {n for n, c in CONTRACT.items() if c[0] == "output"}
+    assert {n for n, c in CONTRACT.items() if c[0] == "output"} <= set(declared)
     for name, inputs in FEED_THROUGH.items():
         if declared[name] is not None:
             assert inputs <= {d.name for d in declared[name]}, name

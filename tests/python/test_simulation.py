@@ -6,8 +6,6 @@ step the same exact zero-order-hold solution, so only rounding separates them.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
@@ -170,5 +168,5 @@ def test_pack_stroke_flag_and_warning(driver):
         f"packStrokeExceeded differs from |psi_b| > packStrokeMax at "
         f"{sum(f != e for f, e in zip(flags, expected_flags))} of {len(flags)} steps")
     assert any(expected_flags[: n // 2]) and any(expected_flags[n // 2:]) and not all(expected_flags)
-    warnings = [r for r in driver.log if r.status_name == "Warning"]
-    assert warnings, f"no warning logged when the stroke was exceeded; log: {driver.log}"
+    warnings = [r for r in driver.log if r.status_name == "Warning" and "pack" in r.message.lower()]
+    assert warnings, f"no warning about the pack logged when the stroke was exceeded; log: {driver.log}"
