@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="OscillatablePackChassis" guid="{1895e4af-31dc-50c4-c043-acc5660bf467}" description="Linear single-track chassis of an electric vehicle whose battery pack swings in yaw on a vertical bearing held by two spring-dampers (Tian, Hu, Gao, Ding, Chen); packLocked gives the conventional chassis" version="0.1.0" generationTool="oscillatable-pack-chassis 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="OscillatablePackChassis" guid="{f0947a87-5dd1-a38a-bb8e-46e2f5cd0b04}" description="Linear single-track chassis of an electric vehicle whose battery pack swings in yaw on a vertical bearing held by two spring-dampers (Tian, Hu, Gao, Ding, Chen); packLocked gives the conventional chassis" version="0.1.0" generationTool="oscillatable-pack-chassis 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="OscillatablePackChassis" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -210,8 +210,8 @@
       <Unknown index="7" dependencies=""/>
       <Unknown index="8" dependencies=""/>
       <Unknown index="9" dependencies=""/>
-      <Unknown index="10" dependencies="1 2 20 22 31"/>
-      <Unknown index="11" dependencies="2 21 23 31"/>
+      <Unknown index="10" dependencies="1 2 20 31"/>
+      <Unknown index="11" dependencies="2 21 31"/>
       <Unknown index="12" dependencies="1 2 20 22 31"/>
       <Unknown index="13" dependencies="2 21 23 31"/>
       <Unknown index="14" dependencies=""/>

@@ -1,0 +1,149 @@
+//! Generated files cannot drift from the code, the binary exports exactly the standard's
+//! functions with the standard's prototypes, the packaged FMU holds what the build produced,
+//! and the dependencies declared in ModelStructure are the true ones.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::*;
+use oscillatable_pack_chassis::fmi2::{Causality, Type};
+use oscillatable_pack_chassis::variables::VARIABLES;
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn committed(path: &str) -> String {
+    std::fs::read_to_string(repo().join(path)).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+#[test]
+fn committed_model_description_is_the_generated_one() {
+    assert!(
+        committed("modelDescription/modelDescription.xml") == oscillatable_pack_chassis::model_description(),
+        "modelDescription/modelDescription.xml is out of date: run `cargo xtask fmu` and commit it"
+    );
+}
+
+#[test]
+fn committed_c_header_is_the_generated_one() {
+    assert!(
+        committed("include/OscillatablePackChassis.h") == oscillatable_pack_chassis::C_HEADER,
+        "include/OscillatablePackChassis.h is out of date: run `cargo xtask fmu` and commit it"
+    );
+}
+
+/// The official FMI 2.0 headers, as shipped in the fmi-sys crate this build uses.
+fn official_headers() -> PathBuf {
+    let out = Command::new(env!("CARGO"))
+        .args(["metadata", "--format-version", "1"])
+        .current_dir(repo())
+        .output()
+        .expect("cargo metadata runs");
+    let meta: serde_json::Value = serde_json::from_slice(&out.stdout).expect("cargo metadata prints JSON");
+    let manifest = meta["packages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["name"] == "fmi-sys")
+        .expect("fmi-sys is a dependency")["manifest_path"]
+        .as_str()
+        .unwrap()
+        .to_owned();
+    Path::new(&manifest).parent().unwrap().join("fmi-standard2/headers")
+}
+
+#[test]
+fn c_header_prototypes_agree_with_the_official_fmi2_functions_h() {
+    // A conflicting redeclaration of any function is a compile error in C.
+    let dir = std::env::temp_dir().join(format!("opc-header-check-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let source = dir.join("check.c");
+    std::fs::write(&source, "#include \"fmi2Functions.h\"\n#include \"OscillatablePackChassis.h\"\nint main(void) { fmi2DoStepTYPE *step = fmi2DoStep; (void)step; return 0; }\n").unwrap();
+    let status = Command::new("gcc")
+        .args(["-std=c99", "-Wall", "-Werror", "-fsyntax-only"])
+        .arg("-I")
+        .arg(official_headers())
+        .arg("-I")
+        .arg(repo().join("include"))
+        .arg(&source)
+        .status()
+        .expect("gcc is installed (scripts/bootstrap-debian.sh)");
+    assert!(status.success(), "the C header disagrees with fmi2Functions.h");
+}
+
+/// The functions FMI 2.0 defines for a Co-Simulation FMU (common and co-simulation).
+const STANDARD_FUNCTIONS: [&str; 34] = [
+    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate", "fmi2FreeInstance",
+    "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset",
+    "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger",
+    "fmi2SetBoolean", "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate", "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives", "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus",
+    "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus", "fmi2GetStringStatus",
+];
+
+fn fmu_path() -> PathBuf {
+    let path = std::env::var_os("FMU_PATH").map(PathBuf::from).unwrap_or_else(|| repo().join("fmus/OscillatablePackChassis.fmu"));
+    assert!(path.exists(), "{} is missing: run `cargo xtask fmu` first", path.display());
+    path
+}
+
+/// Reads one file of the packaged FMU.
+fn fmu_entry(name: &str) -> Vec<u8> {
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(fmu_path()).unwrap()).expect("the FMU is a zip archive");
+    let mut entry = archive.by_name(name).unwrap_or_else(|_| panic!("the FMU has no {name}"));
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(&mut entry, &mut bytes).unwrap();
+    bytes
+}
+
+#[test]
+fn packaged_binary_exports_exactly_the_standard_functions() {
+    let so = std::env::temp_dir().join(format!("opc-exports-{}.so", std::process::id()));
+    std::fs::write(&so, fmu_entry("binaries/linux64/OscillatablePackChassis.so")).unwrap();
+    let out = Command::new("nm").args(["-D", "--defined-only", "--format=posix"]).arg(&so).output().expect("nm runs");
+    let mut exported: Vec<String> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| l.split_whitespace().next().map(str::to_owned))
+        .collect();
+    exported.sort();
+    let mut expected: Vec<String> = STANDARD_FUNCTIONS.iter().map(|s| s.to_string()).collect();
+    expected.sort();
+    assert_eq!(exported, expected);
+}
+
+#[test]
+fn packaged_fmu_holds_the_current_description_and_documentation() {
+    let description = String::from_utf8(fmu_entry("modelDescription.xml")).unwrap();
+    assert!(description == oscillatable_pack_chassis::model_description(), "the FMU is stale: run `cargo xtask fmu`");
+    let html = String::from_utf8(fmu_entry("documentation/index.html")).unwrap();
+    for v in VARIABLES.iter() {
+        assert!(html.contains(&format!("<code>{}</code>", v.name)), "documentation lacks {}", v.name);
+    }
+    assert!(html.contains("10.12783/dteees/iceee2018/27850"), "documentation cites the paper");
+}
+
+/// Every output's declared dependencies on inputs are the true ones: changing an input that
+/// is not declared leaves the output as it is, and changing a declared one moves it.
+#[test]
+fn declared_output_dependencies_are_exact() {
+    let inputs = ["delta", "vx"];
+    for v in VARIABLES.iter().filter(|v| v.causality == Causality::Output && matches!(v.ty, Type::Real { .. })) {
+        for input in inputs {
+            let value_after_change = |bump: f64| {
+                let f = Fmu::initialized(&format!("deps-{}-{input}", v.name));
+                assert_eq!(f.set_real(&[vr("vx")], &[20.0]), OK);
+                f.run(0.0, 0.01, 100, |t| 0.02 * (3.0 * t).sin() + 0.01);
+                let base = f.real(v.name);
+                assert_eq!(f.set_real(&[vr(input)], &[f.real(input) + bump]), OK);
+                (base, f.real(v.name))
+            };
+            let (base, changed) = value_after_change(0.01);
+            let declared = v.depends_on.contains(&input);
+            assert_eq!(changed != base, declared, "{} depends on {input}: declared {declared}, seen {base} -> {changed}", v.name);
+        }
+    }
+}
