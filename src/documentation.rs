@@ -27,7 +27,9 @@ fn variability(v: Variability) -> &'static str {
     }
 }
 
-fn variable_rows() -> String {
+/// The cells of the variable table, one row a variable: vr, name, causality, variability,
+/// unit, display unit, start value, description.
+fn variable_cells() -> Vec<[String; 8]> {
     let mut model = ExportedModel::new();
     VARIABLES
         .iter()
@@ -44,19 +46,40 @@ fn variable_rows() -> String {
             } else {
                 String::new()
             };
-            format!(
-                "<tr><td>{}</td><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-                v.vr,
-                escape(v.name),
-                causality(v.causality),
-                variability(v.variability),
-                escape(unit),
-                escape(display),
-                escape(&start),
-                escape(v.description)
-            )
+            [
+                v.vr.to_string(),
+                v.name.to_owned(),
+                causality(v.causality).to_owned(),
+                variability(v.variability).to_owned(),
+                unit.to_owned(),
+                display.to_owned(),
+                start,
+                v.description.to_owned(),
+            ]
         })
         .collect()
+}
+
+fn variable_rows() -> String {
+    variable_cells()
+        .iter()
+        .map(|c| {
+            let [vr, name, rest @ ..] = c.clone().map(|s| escape(&s));
+            format!("<tr><td>{vr}</td><td><code>{name}</code></td><td>{}</td></tr>\n", rest.join("</td><td>"))
+        })
+        .collect()
+}
+
+/// The variable table in Markdown, for the README (kept in step by `cargo xtask fmu` and a test).
+pub fn variables_markdown() -> String {
+    let mut md = String::from(
+        "| vr | name | causality | variability | unit | display unit | start | description |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for c in variable_cells() {
+        let [vr, name, rest @ ..] = c.map(|s| s.replace('|', "\\|"));
+        md.push_str(&format!("| {vr} | `{name}` | {} |\n", rest.join(" | ")));
+    }
+    md
 }
 
 pub fn index_html() -> String {

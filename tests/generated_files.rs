@@ -35,6 +35,12 @@ fn committed_c_header_is_the_generated_one() {
     );
 }
 
+#[test]
+fn readme_variable_table_is_the_generated_one() {
+    let table = oscillatable_pack_chassis::documentation::variables_markdown();
+    assert!(committed("README.md").contains(&table), "README.md's variable table is out of date: run `cargo xtask fmu`");
+}
+
 /// The official FMI 2.0 headers, as shipped in the fmi-sys crate this build uses.
 fn official_headers() -> PathBuf {
     let out = Command::new(env!("CARGO"))
