@@ -57,6 +57,8 @@ use Causality::{CalculatedParameter as Calc, Input, Output, Parameter};
 use Quantity as Q;
 use Variability::{Continuous, Discrete, Fixed, Tunable};
 
+// One argument per column of the table, so each row reads like a line of the table.
+#[allow(clippy::too_many_arguments)]
 const fn real(
     vr: u32,
     name: &'static str,
@@ -71,17 +73,14 @@ const fn real(
     Variable { vr, name, ty: Type::Real { unit, display_unit, min: None }, causality, variability, description, depends_on, key }
 }
 
-const fn boolean(
-    vr: u32,
-    name: &'static str,
-    causality: Causality,
-    variability: Variability,
-    key: Quantity,
-    depends_on: &'static [&'static str],
-    description: &'static str,
-) -> Variable<Quantity> {
-    Variable { vr, name, ty: Type::Boolean, causality, variability, description, depends_on, key }
+/// The same row as a Boolean.
+const fn boolean(mut v: Variable<Quantity>) -> Variable<Quantity> {
+    v.ty = Type::Boolean;
+    v
 }
+
+/// No unit: for Booleans.
+const NO_UNIT: &str = "";
 
 /// A Real with a lower bound that importers can enforce in their parameter dialogs.
 const fn at_least(mut v: Variable<Quantity>, min: f64) -> Variable<Quantity> {
@@ -117,8 +116,8 @@ pub static VARIABLES: [Variable<Quantity>; 38] = [
     real(18, "alphaRear", "rad", DEG, Output, Continuous, Q::AlphaRear, REAR_SLIP, "Rear axle slip angle, (vy - b r)/vx"),
     real(19, "FyFront", "N", None, Output, Continuous, Q::FyFront, FRONT_FORCE, "Front axle lateral force, -Caf alphaFront"),
     real(20, "FyRear", "N", None, Output, Continuous, Q::FyRear, REAR_FORCE, "Rear axle lateral force, -Car alphaRear"),
-    boolean(30, "packStrokeExceeded", Output, Discrete, Q::PackStrokeExceeded, &[], "True while |packAngle| > packStrokeMax at the communication point: the pack would hit its cavity"),
-    boolean(31, "linearRangeExceeded", Output, Discrete, Q::LinearRangeExceeded, &[], "True while |ay| > ayLinearMax at the communication point: linear tyres are no longer credible"),
+    boolean(real(30, "packStrokeExceeded", NO_UNIT, None, Output, Discrete, Q::PackStrokeExceeded, &[], "True while |packAngle| > packStrokeMax at the communication point: the pack would hit its cavity")),
+    boolean(real(31, "linearRangeExceeded", NO_UNIT, None, Output, Discrete, Q::LinearRangeExceeded, &[], "True while |ay| > ayLinearMax at the communication point: linear tyres are no longer credible")),
     at_least(real(100, "m", "kg", None, Parameter, Fixed, Q::M, &[], "Total vehicle mass, pack included"), 0.0),
     at_least(real(101, "mb", "kg", None, Parameter, Fixed, Q::Mb, &[], "Battery pack mass"), 0.0),
     at_least(real(102, "Iz", "kg.m2", None, Parameter, Fixed, Q::Iz, &[], "Yaw inertia of the body about O plus the pack's own yaw inertia about its centre"), 0.0),
@@ -133,7 +132,7 @@ pub static VARIABLES: [Variable<Quantity>; 38] = [
     real(111, "e1", "m", None, Parameter, Fixed, Q::E1, &[], "Pack bearing Orb ahead of O along the body x axis"),
     real(112, "e2", "m", None, Parameter, Fixed, Q::E2, &[], "Pack centre of mass ahead of Orb along the pack x axis"),
     at_least(real(113, "packStrokeMax", "rad", DEG, Parameter, Tunable, Q::PackStrokeMax, &[], "Pack stroke: free angle in the cavity, a design limit that raises packStrokeExceeded"), 0.0),
-    boolean(114, "packLocked", Parameter, Fixed, Q::PackLocked, &[], "True: pack bolted to the body, the conventional fixed-pack chassis"),
+    boolean(real(114, "packLocked", NO_UNIT, None, Parameter, Fixed, Q::PackLocked, &[], "True: pack bolted to the body, the conventional fixed-pack chassis")),
     at_least(real(115, "vxLow", "m/s", Some("km/h"), Parameter, Fixed, Q::VxLow, &[], "Low-speed regularisation: below it, tyre slip is divided by vxLow instead of vx"), 0.0),
     at_least(real(116, "ayLinearMax", "m/s2", Some("g"), Parameter, Tunable, Q::AyLinearMax, &[], "Lateral acceleration above which the linear tyre model is reported as out of range"), 0.0),
     real(200, "l", "m", None, Calc, Fixed, Q::Wheelbase, &["a", "b"], "Wheelbase a + b"),

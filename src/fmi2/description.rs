@@ -386,3 +386,85 @@ pub fn guid<M: FmuModel>() -> String {
 pub fn model_description<M: FmuModel>() -> String {
     serialize(&document::<M>(M::guid()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi2::{DefaultExperiment, Notice, Unit, Variable};
+
+    /// A one-parameter model whose start value and unit are type parameters, to see what the
+    /// GUID reacts to.
+    #[derive(Clone)]
+    struct Toy<const START: u32, const UNIT: bool>(f64);
+
+    static METRES: [Variable<()>; 1] = [Variable {
+        vr: 1,
+        name: "k",
+        ty: Type::Real { unit: "m", display_unit: None, min: None },
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        description: "a length",
+        depends_on: &[],
+        key: (),
+    }];
+    static SECONDS: [Variable<()>; 1] =
+        [Variable { ty: Type::Real { unit: "s", display_unit: None, min: None }, ..METRES[0] }];
+    static UNITS: [Unit; 2] =
+        [Unit { name: "m", base: [0, 1, 0, 0, 0, 0, 0, 0], display: &[] }, Unit { name: "s", base: [0, 0, 1, 0, 0, 0, 0, 0], display: &[] }];
+
+    impl<const START: u32, const UNIT: bool> FmuModel for Toy<START, UNIT> {
+        type Key = ();
+        const MODEL_NAME: &'static str = "Toy";
+        const MODEL_IDENTIFIER: &'static str = "Toy";
+        const DESCRIPTION: &'static str = "";
+        const VERSION: &'static str = "1";
+        fn variables() -> &'static [Variable<()>] {
+            if UNIT {
+                &METRES
+            } else {
+                &SECONDS
+            }
+        }
+        fn units() -> &'static [Unit] {
+            &UNITS
+        }
+        fn default_experiment() -> DefaultExperiment {
+            DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 }
+        }
+        fn guid() -> &'static str {
+            "unused"
+        }
+        fn new() -> Self {
+            Toy(START as f64)
+        }
+        fn get(&mut self, _: ()) -> Result<Value, String> {
+            Ok(Value::Real(self.0))
+        }
+        fn set(&mut self, _: (), v: Value) -> Result<(), String> {
+            if let Value::Real(x) = v {
+                self.0 = x;
+            }
+            Ok(())
+        }
+        fn validate(&self) -> Result<(), String> {
+            Ok(())
+        }
+        fn do_step(&mut self, _: f64, _: f64, _: &mut dyn FnMut(Notice)) -> Result<(), String> {
+            Ok(())
+        }
+        fn serialize(&self, _: &mut Vec<u8>) {}
+        fn deserialize(_: &[u8]) -> Result<Self, String> {
+            Ok(Toy::new())
+        }
+    }
+
+    #[test]
+    fn guid_follows_the_variable_table() {
+        let base = guid::<Toy<1, true>>();
+        assert_eq!(base, guid::<Toy<1, true>>(), "stable for the same table");
+        assert_ne!(base, guid::<Toy<2, true>>(), "a start value changed");
+        assert_ne!(base, guid::<Toy<1, false>>(), "a unit changed");
+        let hex: String = base.chars().filter(|c| c.is_ascii_hexdigit()).collect();
+        assert!(base.starts_with('{') && base.ends_with('}') && hex.len() == 32, "{base}");
+    }
+}

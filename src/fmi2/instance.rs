@@ -232,7 +232,7 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
             return Err(format!("startTime = {start} is not finite"));
         }
         if let Some(stop) = stop {
-            if !(stop >= start) {
+            if stop.is_nan() || stop < start {
                 return Err(format!("stopTime = {stop} is before startTime = {start}"));
             }
         }
@@ -336,7 +336,8 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
             return Err(format!("communicationStepSize = {h} must be positive and finite"));
         }
         let tol = time_tolerance(self.time);
-        if !((current - self.time).abs() <= tol) {
+        let offset = (current - self.time).abs();
+        if offset.is_nan() || offset > tol {
             return Err(format!(
                 "currentCommunicationPoint = {current} is not the FMU's time {} (a master must start each step where the last one ended)",
                 self.time
