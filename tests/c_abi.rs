@@ -414,6 +414,15 @@ fn debug_logging_follows_the_categories_and_errors_always_reach_the_logger() {
     g.run(0.0, 0.01, 300, |_| 0.15);
     assert!(!g.lines().is_empty() && g.lines().iter().all(|l| l.category == "logStatusWarning"));
 
+    let t = Fmu::initialized("tracing");
+    t.run(0.0, 0.01, 3, |_| 0.0);
+    assert!(t.lines().iter().all(|l| l.category != "logAll"), "call tracing is off unless asked for");
+    let cats = [c"logAll".as_ptr()];
+    assert_eq!(unsafe { fmi2SetDebugLogging(t.c, 1, 1, cats.as_ptr()) }, OK);
+    t.run(0.03, 0.01, 1, |_| 0.0);
+    let traced: Vec<_> = t.lines().into_iter().filter(|l| l.category == "logAll").map(|l| l.message).collect();
+    assert!(traced.iter().any(|m| m == "fmi2DoStep in state StepComplete"), "{traced:?}");
+
     let h = Fmu::initialized("percent");
     let bad = CString::new("100%s%n").unwrap();
     let cats = [bad.as_ptr()];

@@ -76,6 +76,7 @@ pub unsafe fn call<M: FmuModel>(
     }
     let inst = &mut *(c as *mut CInstance<M>);
     let outcome = catch_unwind(AssertUnwindSafe(|| {
+        inst.trace(|| format!("{} in state {}", func.name(), inst.phase().name()));
         inst.check_allowed(func)?;
         body(inst)
     }));

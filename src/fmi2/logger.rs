@@ -41,9 +41,12 @@ pub struct LogFilter {
 }
 
 impl LogFilter {
-    /// `logging_on` as passed to fmi2Instantiate: everything or nothing.
+    /// `logging_on` as passed to fmi2Instantiate: every category or none, except that call
+    /// tracing (logAll) must be asked for by name, or a debug run would drown in it.
     pub fn new(logging_on: bool) -> Self {
-        LogFilter { enabled: [logging_on; CATEGORIES.len()] }
+        let mut enabled = [logging_on; CATEGORIES.len()];
+        enabled[Category::All as usize] = false;
+        LogFilter { enabled }
     }
 
     /// fmi2SetDebugLogging: no categories means all of them.
@@ -92,6 +95,8 @@ mod tests {
         let mut f = LogFilter::new(false);
         assert!(!f.passes(Category::Events));
         assert!(f.passes(Category::StatusError), "errors are never silenced");
+        assert!(!LogFilter::new(true).passes(Category::All), "call tracing is opt-in");
+        assert!(LogFilter::new(true).passes(Category::Events));
         f.set(true, &["logEvents"]).unwrap();
         assert!(f.passes(Category::Events) && !f.passes(Category::All));
         f.set(true, &[]).unwrap();
