@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 import reference
+from chassis_demo.paper import TABLE5, TABLE5_TOLERANCE  # noqa: F401 (re-exported to the tests)
 
 KMH = 1.0 / 3.6
 SPEED_100 = 100.0 * KMH
@@ -20,18 +21,11 @@ CONFIGURATIONS = {
     "fixed-offsets": reference.Params(e1=0.15, e2=-0.05, packLocked=True),
 }
 
-# Paper Table 5 (model-spec section 5) and the tolerances the spec says a correct model meets.
-TABLE5 = {
-    "oscillatable": {"gain_0Hz_dB": 15.7, "f_r_Hz": 1.04, "gain_fr_dB": 16.1,
-                     "phase_0.1Hz_deg": -1.61, "phase_1Hz_deg": -18.5, "f_45deg_Hz": 2.05},
-    "fixed": {"gain_0Hz_dB": 15.7, "f_r_Hz": 0.95, "gain_fr_dB": 16.3,
-              "phase_0.1Hz_deg": -1.58, "phase_1Hz_deg": -22.5, "f_45deg_Hz": 1.75},
-}
-TABLE5_TOLERANCE = {"gain_0Hz_dB": 0.06, "f_r_Hz": 0.06, "gain_fr_dB": 0.06,
-                    "phase_0.1Hz_deg": 0.02, "phase_1Hz_deg": 0.1, "f_45deg_Hz": 0.02}
+# Paper Table 5 (model-spec section 5) and the tolerances the spec says a correct model meets,
+# TABLE5 and TABLE5_TOLERANCE, are imported above from the one home of the paper's numbers,
+# the demonstration's chassis_demo/paper.py (on sys.path through conftest.py).
 
-
-# How closely the sine-dwell measurement (fmu_frequency_response.py) reproduces the exact
+# How closely the sine-dwell measurement (chassis_demo/frequency_response.py) reproduces the exact
 # indicators of the linear model: its own accuracy, shown on the reference stand-in.
 MEASUREMENT_ACCURACY = {"gain_0Hz_dB": 1e-6, "f_r_Hz": 0.005, "gain_fr_dB": 0.001,
                         "phase_0.1Hz_deg": 0.001, "phase_1Hz_deg": 0.005, "f_45deg_Hz": 0.002}

@@ -6,11 +6,17 @@ The FMU under test is $FMU_PATH, by default fmus/OscillatablePackChassis.fmu (bu
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import pytest
 
-import reference
-from cases import CONFIGURATIONS
-from fmu_driver import ChassisFmu, fmu_path
+# The FMU driver and the measurements live in the demonstration's library, demo/chassis_demo.
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "demo"))
+
+import reference  # noqa: E402
+from cases import CONFIGURATIONS  # noqa: E402
+from chassis_demo.driver import ChassisFmu, fmu_path  # noqa: E402
 
 
 class FmuMissing(Exception):

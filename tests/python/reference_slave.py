@@ -1,6 +1,7 @@
 """A pure-Python stand-in for the FMU: the reference model behind FMU2Slave's method names.
 
-Lets the FMU-driving code (fmu_driver.ChassisDriver, fmu_frequency_response) be tested without
+Lets the FMU-driving code (chassis_demo.driver.ChassisDriver, chassis_demo.frequency_response
+and the rest of the demonstration's library) be tested without
 the FMU, on a model whose answers are known analytically. Only the calls that code makes exist.
 """
 
@@ -10,7 +11,7 @@ import dataclasses
 import itertools
 
 import reference
-from fmu_driver import INPUTS, Variable
+from chassis_demo.driver import INPUTS, Variable
 
 _PARAMETER_TYPES = {f.name: ("Boolean" if f.type in (bool, "bool") else "Real")
                     for f in dataclasses.fields(reference.Params)}

@@ -1,12 +1,12 @@
 """Paper Table 5 (model-spec section 5) reproduced THROUGH the FMU, for both chassis at
-100 km/h: sine dwell and a constant-steer run via FMU2Slave (fmu_frequency_response.py, whose
+100 km/h: sine dwell and a constant-steer run via FMU2Slave (demo/chassis_demo/frequency_response.py, whose
 method is validated on the analytic reference in test_frequency_response_method.py)."""
 
 from __future__ import annotations
 
 import pytest
 
-import fmu_frequency_response as fr
+import chassis_demo.frequency_response as fr
 import reference
 from cases import CONFIGURATIONS, MEASUREMENT_ACCURACY, SPEED_100, indicator_deviations, table5_deviations
 

@@ -10,11 +10,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import fmu_frequency_response as fr
+import chassis_demo.frequency_response as fr
 import reference
 from cases import (CONFIGURATIONS, MEASUREMENT_ACCURACY, SPEED_100, assert_signals_match,
                    indicator_deviations, manoeuvre)
-from fmu_driver import ChassisDriver
+from chassis_demo.driver import ChassisDriver
 from reference_slave import VARIABLES, ReferenceSlave
 
 

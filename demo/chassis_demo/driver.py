@@ -1,6 +1,7 @@
 """Drive the OscillatablePackChassis co-simulation FMU through fmpy's FMU2Slave.
 
-Reusable by the tests and by the demonstration. `ChassisDriver` works on anything with the
+Home of this code: the demonstration's library (demo/chassis_demo); the tests in tests/python
+import it from here. `ChassisDriver` works on anything with the
 FMU2Slave method subset it calls (instantiate, setupExperiment, enterInitializationMode,
 exitInitializationMode, setReal, setBoolean, getReal, getBoolean, doStep, reset), so it can be
 exercised on a pure-Python stand-in of the model as well as on the real FMU.
@@ -29,7 +30,7 @@ from fmpy.fmi2 import (
 )
 from fmpy import calloc, free
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
+REPO_ROOT = Path(__file__).resolve().parents[2]  # demo/chassis_demo/driver.py -> repository
 DEFAULT_FMU_PATH = REPO_ROOT / "fmus" / "OscillatablePackChassis.fmu"
 INPUTS = ("delta", "vx")
 

@@ -1,7 +1,8 @@
 """Yaw-rate frequency response r/delta measured THROUGH the FMU (or anything driven alike).
 
-Reusable by the tests and the demonstration. Everything here works on a `ChassisDriver`
-(fmu_driver.py), so the same code runs on the real FMU and on a Python stand-in.
+Part of the demonstration's library (demo/chassis_demo); the tests in tests/python import it
+from here. Everything here works on a `ChassisDriver` (driver.py), so the same code runs on the
+real FMU and on a Python stand-in.
 
 Method: sine dwell. The steer input delta = A sin(w t) is applied at constant speed, held over
 each communication step of size h (FMI co-simulation: zero-order hold). After the transients
@@ -27,6 +28,7 @@ assuming it.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -120,11 +122,14 @@ class YawRateResponse:
     start_values: dict
     settings: SineDwell = SineDwell()
     measured: dict = field(default_factory=dict)  # f_hz -> H
+    progress: Callable[[int], None] | None = None  # called with the count after each measurement
 
     def __call__(self, f_hz: float) -> complex:
         f_hz = float(f_hz)
         if f_hz not in self.measured:
             self.measured[f_hz] = sine_dwell(self.driver, f_hz, self.vx, self.start_values, self.settings)
+            if self.progress:
+                self.progress(len(self.measured))
         return self.measured[f_hz]
 
     def resonance(self, bracket=(0.4, 2.0), xatol: float = 0.004) -> tuple[float, float]:
@@ -141,9 +146,10 @@ class YawRateResponse:
 
 def table5_indicators(driver, vx: float, start_values: dict,
                       settings: SineDwell = SineDwell(),
-                      static: StaticGain = StaticGain()) -> dict:
-    """The six indicators of the paper's Table 5 (model-spec section 5), measured via `driver`."""
-    response = YawRateResponse(driver, vx, start_values, settings)
+                      static: StaticGain = StaticGain(), progress=None) -> dict:
+    """The six indicators of the paper's Table 5 (model-spec section 5), measured via `driver`.
+    `progress(n)` is called after the n-th sine dwell."""
+    response = YawRateResponse(driver, vx, start_values, settings, progress=progress)
     f_r, gain_fr = response.resonance()
     return {
         "gain_0Hz_dB": gain_db(static_gain(driver, vx, start_values, static)),
@@ -154,3 +160,72 @@ def table5_indicators(driver, vx: float, start_values: dict,
         "f_45deg_Hz": response.phase_crossing(-45.0),
         "evaluations": len(response.measured),
     }
+
+
+# --------------------------------------------------------------------------------------------
+# The whole Bode plot in one run: a multisine.
+# --------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Multisine:
+    """Settings of a multisine sweep: harmonics k f0 of one period T = 1/f0, summed.
+
+    Each component, sampled at mid-step and held, behaves exactly as a sine dwell does (see the
+    module docstring): the staircase's fundamental at f_k is A_k sinc(w_k h / 2) times the ideal
+    sine, and its images near n/h +- f_k alias back onto f_k alone when the output is sampled on
+    the same grid, so the components do not leak into each other and each has the sine dwell's
+    accuracy (measured on the analytic model at h = 2 ms: relative error 1.1 w h^2 up to 1 Hz and
+    2.2 w h^2 at 4 Hz, 3e-4 at 5 Hz). The output is analysed over whole periods by the DFT at the
+    harmonics; two consecutive periods must agree (`consistency`), which proves that the
+    transient has gone. One run of 3 x 20 s stands in for some 35 sine dwells.
+    """
+
+    f0: float = 0.05  # fundamental [Hz]: the lowest frequency and the spacing of the grid
+    f_max: float = 5.0  # highest frequency [Hz]
+    points: int = 48  # log-spaced harmonics requested (integers, duplicates merged)
+    include: tuple = (0.1, 1.0)  # frequencies [Hz] always on the grid (Table 5's phases)
+    rms: float = 0.005  # rms steer [rad]; small (the model is linear anyway)
+    step: float = 0.002  # communication step [s], as SineDwell.max_step
+    settle_periods: int = 1  # periods before the two analysed ones
+    consistency: float = 1e-6  # max relative change of H between the two analysed periods
+
+    def harmonics(self) -> np.ndarray:
+        k_max = round(self.f_max / self.f0)
+        k = np.round(np.logspace(0.0, math.log10(k_max), self.points)).astype(int)
+        extra = [round(f / self.f0) for f in self.include]
+        return np.unique(np.concatenate([k, extra]))
+
+
+def multisine_response(driver, vx: float, start_values: dict,
+                       settings: Multisine = Multisine()) -> tuple[np.ndarray, np.ndarray]:
+    """(f [Hz], r/delta [1/s] complex) at the harmonics of `settings`, from one run at speed vx."""
+    k = settings.harmonics()
+    n_period = round(1.0 / (settings.f0 * settings.step))
+    h = 1.0 / (settings.f0 * n_period)  # exactly n_period steps per period
+    if 2 * k.max() >= n_period:
+        raise ValueError("the step is too large for the highest harmonic")
+    f = k * settings.f0
+    w = 2.0 * math.pi * f
+    amplitude = settings.rms * math.sqrt(2.0 / k.size)  # equal amplitudes
+    phases = -math.pi * np.arange(k.size) * (np.arange(k.size) + 1) / k.size  # Schroeder: low crest factor
+    n_steps = (settings.settle_periods + 2) * n_period
+    t = np.arange(n_steps + 1) * h
+    mid = t[:-1] + h / 2.0
+    delta = amplitude * np.cos(np.outer(mid, w) + phases).sum(axis=1)
+    driver.initialise(start_values, delta=delta[0], vx=vx)
+    r = driver.run(h, delta, vx, [YAW_RATE], start_time=0.0)[YAW_RATE]
+
+    # Input actually seen at f: A sinc(w h / 2) exp(j phase); output by DFT over one period.
+    applied = amplitude * np.sin(w * h / 2.0) / (w * h / 2.0) * np.exp(1j * phases)
+
+    def analyse(period: int) -> np.ndarray:
+        idx = slice(period * n_period, (period + 1) * n_period)
+        basis = np.exp(-1j * np.outer(w, t[idx]))
+        return (2.0 / n_period) * (basis @ r[idx]) / applied
+
+    previous, last = analyse(settings.settle_periods), analyse(settings.settle_periods + 1)
+    change = np.max(np.abs(last - previous) / np.abs(last))
+    if not change <= settings.consistency:
+        raise RuntimeError(f"multisine response has not settled: H changed by {change:.3g} "
+                           "(relative) between the two analysed periods; raise settle_periods")
+    return f, last
