@@ -107,54 +107,43 @@ impl Params {
     /// first, so a user fixes them in one go.
     pub fn validate(&self) -> Result<(), Vec<String>> {
         let mut problems = Vec::new();
-        let mut require = |ok: bool, what: String| {
+        // The message is built only for a failed check: validation runs at every
+        // initialization and every tunable change, and nearly always passes.
+        let mut require = |ok: bool, what: &dyn Fn() -> String| {
             if !ok {
-                problems.push(what);
+                problems.push(what());
             }
         };
         for (name, value) in self.named_reals() {
-            require(value.is_finite(), format!("{name} = {value} is not a finite number"));
+            require(value.is_finite(), &|| format!("{name} = {value} is not a finite number"));
         }
-        require(self.m > 0.0, format!("m = {} kg must be positive", self.m));
-        require(self.mb > 0.0, format!("mb = {} kg must be positive", self.mb));
-        require(
-            self.mb < self.m,
-            format!("mb = {} kg must be less than the total mass m = {} kg", self.mb, self.m),
-        );
-        require(self.iz > 0.0, format!("Iz = {} kg.m2 must be positive", self.iz));
-        require(self.izb > 0.0, format!("Izb = {} kg.m2 must be positive", self.izb));
-        require(
-            self.izb < self.iz,
-            format!(
-                "Izb = {} kg.m2 must be less than Iz = {} kg.m2, which includes it",
-                self.izb, self.iz
-            ),
-        );
-        require(
-            self.wheelbase() > 0.0,
-            format!("wheelbase a + b = {} m must be positive", self.wheelbase()),
-        );
+        require(self.m > 0.0, &|| format!("m = {} kg must be positive", self.m));
+        require(self.mb > 0.0, &|| format!("mb = {} kg must be positive", self.mb));
+        require(self.mb < self.m, &|| {
+            format!("mb = {} kg must be less than the total mass m = {} kg", self.mb, self.m)
+        });
+        require(self.iz > 0.0, &|| format!("Iz = {} kg.m2 must be positive", self.iz));
+        require(self.izb > 0.0, &|| format!("Izb = {} kg.m2 must be positive", self.izb));
+        require(self.izb < self.iz, &|| {
+            format!("Izb = {} kg.m2 must be less than Iz = {} kg.m2, which includes it", self.izb, self.iz)
+        });
+        require(self.wheelbase() > 0.0, &|| format!("wheelbase a + b = {} m must be positive", self.wheelbase()));
         for (name, value) in [("Caf", self.caf), ("Car", self.car)] {
-            require(
-                value > 0.0,
+            require(value > 0.0, &|| {
                 format!(
                     "{name} = {value} N/rad must be positive (the paper prints cornering \
                      stiffnesses as negative numbers; this FMU takes their magnitude)"
-                ),
-            );
+                )
+            });
         }
-        require(self.kb >= 0.0, format!("Kb = {} N.m/rad must not be negative", self.kb));
-        require(self.cb >= 0.0, format!("Cb = {} N.m.s/rad must not be negative", self.cb));
-        require(self.lc > 0.0, format!("lc = {} m must be positive", self.lc));
-        require(
-            self.pack_stroke_max > 0.0,
-            format!("packStrokeMax = {} rad must be positive", self.pack_stroke_max),
-        );
-        require(self.vx_low > 0.0, format!("vxLow = {} m/s must be positive", self.vx_low));
-        require(
-            self.ay_linear_max > 0.0,
-            format!("ayLinearMax = {} m/s2 must be positive", self.ay_linear_max),
-        );
+        require(self.kb >= 0.0, &|| format!("Kb = {} N.m/rad must not be negative", self.kb));
+        require(self.cb >= 0.0, &|| format!("Cb = {} N.m.s/rad must not be negative", self.cb));
+        require(self.lc > 0.0, &|| format!("lc = {} m must be positive", self.lc));
+        require(self.pack_stroke_max > 0.0, &|| {
+            format!("packStrokeMax = {} rad must be positive", self.pack_stroke_max)
+        });
+        require(self.vx_low > 0.0, &|| format!("vxLow = {} m/s must be positive", self.vx_low));
+        require(self.ay_linear_max > 0.0, &|| format!("ayLinearMax = {} m/s2 must be positive", self.ay_linear_max));
         if problems.is_empty() {
             Ok(())
         } else {
