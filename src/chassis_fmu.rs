@@ -8,22 +8,55 @@ use crate::fmi2::{description, Causality, DefaultExperiment, FmuModel, Notice, U
 use crate::model::{Chassis, Inputs, Params, State};
 use crate::variables::{Quantity, UNITS, VARIABLES};
 
-/// Edge detector for one validity limit, so a long excursion logs one line, not one a step.
+/// How long a value must stay back within its limit before an excursion counts as over [s of
+/// simulated time]: a value chattering around the limit is one excursion, not one per step.
+const QUIET_TIME: f64 = 0.1;
+
+/// Edge detector for one validity limit, so a long excursion logs one line, not one a step,
+/// and a value that chatters around the limit does not flood the log.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 struct Excursion {
+    /// Beyond the limit at the last communication point: the output flag.
     active: bool,
+    /// In an excursion that was reported and has not been reported over.
+    reported: bool,
+    /// Since when the value has been back within the limit, during a reported excursion.
+    within_since: Option<f64>,
 }
 
 impl Excursion {
-    /// Updates the state; returns the notice to give on entering or leaving the excursion.
-    fn update(&mut self, beyond: bool, entering: impl FnOnce() -> String, leaving: impl FnOnce() -> String) -> Option<Notice> {
-        let notice = match (self.active, beyond) {
-            (false, true) => Some(Notice::Warning(entering())),
-            (true, false) => Some(Notice::Event(leaving())),
-            _ => None,
-        };
+    /// After reading a serialized state, which keeps only the flag.
+    fn from_flag(active: bool) -> Self {
+        Excursion { active, reported: active, within_since: None }
+    }
+
+    /// Updates the state at time `t`; returns the notice to give on entering an excursion,
+    /// or once the value has been back within the limit for QUIET_TIME (`leaving` gets the
+    /// time it came back).
+    fn update(&mut self, t: f64, beyond: bool, entering: impl FnOnce() -> String, leaving: impl FnOnce(f64) -> String) -> Option<Notice> {
         self.active = beyond;
-        notice
+        match (self.reported, beyond) {
+            (false, true) => {
+                self.reported = true;
+                self.within_since = None;
+                Some(Notice::Warning(entering()))
+            }
+            (true, true) => {
+                self.within_since = None;
+                None
+            }
+            (true, false) => {
+                let since = *self.within_since.get_or_insert(t);
+                if t - since >= QUIET_TIME {
+                    self.reported = false;
+                    self.within_since = None;
+                    Some(Notice::Event(leaving(since)))
+                } else {
+                    None
+                }
+            }
+            (false, false) => None,
+        }
     }
 }
 
@@ -158,6 +191,15 @@ impl FmuModel for ChassisFmu {
             Quantity::UndersteerGradient => p.understeer_gradient(),
             settable => unreachable!("{settable:?} was answered by settable_value"),
         };
+        // Parameters not yet validated (initialization mode), extreme inputs or a quantity
+        // without a value (packDampingRatio for Kb = 0): refuse rather than hand out NaN or inf.
+        if !real.is_finite() {
+            let why = match self.validate() {
+                Err(problems) => format!("the parameters are not physical: {problems}"),
+                Ok(()) => "it has no finite value for these parameters and inputs".to_owned(),
+            };
+            return Err(format!("is {real}: {why}"));
+        }
         Ok(Value::Real(real))
     }
 
@@ -195,15 +237,31 @@ impl FmuModel for ChassisFmu {
         self.chassis.params().validate().map_err(|problems| problems.join("; "))
     }
 
+    // Inlined into fmi2DoStep: one call frame less on the path a master takes millions of times.
+    #[inline]
     fn do_step(&mut self, time: f64, h: f64, notify: &mut dyn FnMut(Notice)) -> Result<(), String> {
         #[cfg(feature = "panic-hook")]
         self.provoked_panic(self.inputs.delta);
+        let before = *self.chassis.state();
         self.chassis.step(self.inputs, h).map_err(|e| e.to_string())?;
+        let ay = self.chassis.lateral_acceleration(self.inputs).map_err(|e| e.to_string())?;
+        if !(ay.is_finite() && self.chassis.state().iter().all(|x| x.is_finite())) {
+            // Finite but extreme inputs, parameters or step sizes overflow the matrices: keep
+            // the last good state and say so, rather than step on with NaN.
+            self.chassis.set_state(before);
+            return Err(format!(
+                "the step from t = {time} s by {h} s has no finite result with delta = {} rad, vx = {} m/s and these \
+                 parameters: they are beyond what the model can compute; the state is kept as it was",
+                self.inputs.delta, self.inputs.vx
+            ));
+        }
         let t = time + h;
-        let p = *self.chassis.params();
+        // A reference, not a copy: copying the whole parameter set was a memcpy on every step.
+        let p = self.chassis.params();
         let psi = self.chassis.pack_angle();
         let beyond_stroke = !p.pack_locked && psi.abs() > p.pack_stroke_max;
         let stroke_notice = self.stroke.update(
+            t,
             beyond_stroke,
             || {
                 format!(
@@ -212,10 +270,10 @@ impl FmuModel for ChassisFmu {
                     p.pack_stroke_max * RAD_TO_DEG
                 )
             },
-            || format!("t = {t:.6} s: packAngle is back within the stroke"),
+            |since| format!("t = {t:.6} s: packAngle has been back within the stroke since t = {since:.6} s"),
         );
-        let ay = self.chassis.lateral_acceleration(self.inputs).map_err(|e| e.to_string())?;
         let range_notice = self.linear_range.update(
+            t,
             ay.abs() > p.ay_linear_max,
             || {
                 format!(
@@ -224,7 +282,7 @@ impl FmuModel for ChassisFmu {
                     p.ay_linear_max
                 )
             },
-            || format!("t = {t:.6} s: |ay| is back within the linear tyre range"),
+            |since| format!("t = {t:.6} s: |ay| has been back within the linear tyre range since t = {since:.6} s"),
         );
         stroke_notice.into_iter().chain(range_notice).for_each(notify);
         Ok(())
@@ -275,8 +333,8 @@ impl FmuModel for ChassisFmu {
             }
         }
         m.chassis.set_state(x);
-        m.stroke.active = flag(take(1)?[0])?;
-        m.linear_range.active = flag(take(1)?[0])?;
+        m.stroke = Excursion::from_flag(flag(take(1)?[0])?);
+        m.linear_range = Excursion::from_flag(flag(take(1)?[0])?);
         if !bytes.is_empty() {
             return Err("the model part of the state has trailing bytes".into());
         }

@@ -105,8 +105,12 @@ fn fmu_state_rewinds_the_simulation() {
 
     // Getting a state into an existing one overwrites it.
     assert_eq!(unsafe { fmi2GetFMUstate(g.c, &mut copy) }, OK);
-    for s in [&mut state, &mut copy] {
-        assert_eq!(unsafe { fmi2FreeFMUstate(f.c, s) }, OK);
+    // A state belongs to the instance that made it: another instance refuses it unread.
+    let h = Fmu::initialized("state-stranger");
+    assert_eq!(unsafe { fmi2SetFMUstate(h.c, copy) }, ERROR);
+    assert!(h.errors()[0].contains("not a live state of this instance"), "{:?}", h.errors());
+    for (owner, s) in [(&f, &mut state), (&g, &mut copy)] {
+        assert_eq!(unsafe { fmi2FreeFMUstate(owner.c, s) }, OK);
         assert!(s.is_null(), "free sets the pointer to NULL");
     }
     assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut state) }, OK, "freeing NULL is a no-op");

@@ -272,47 +272,40 @@ pub unsafe fn do_step<M: FmuModel>(c: fmi2Component, current: fmi2Real, h: fmi2R
     call::<M>(c, Func::DoStep, |i| i.do_step(current, h))
 }
 
-/// A pointer from `fmi2GetFMUstate` back as a snapshot, refusing one that is not live.
-unsafe fn snapshot<'a, M: FmuModel>(state: fmi2FMUstate) -> Result<&'a mut Snapshot<M>, String> {
-    let s = (state as *mut Snapshot<M>).as_mut().ok_or("FMUstate is NULL")?;
-    if s.is_live() {
-        Ok(s)
-    } else {
-        Err("FMUstate is not a live state of this FMU (already freed?)".into())
-    }
-}
-
-/// Stores `s` in `*slot`, reusing the snapshot already there as the standard allows.
-unsafe fn store<M: FmuModel>(slot: *mut fmi2FMUstate, s: Snapshot<M>) -> Result<Status, String> {
+/// Stores `s` in `*slot`: a new state of the instance when `*slot` is NULL, else over the
+/// instance's state there, as the standard allows.
+unsafe fn store<M: FmuModel>(i: &mut CInstance<M>, slot: *mut fmi2FMUstate, s: Snapshot<M>) -> Result<Status, String> {
     let slot = out(slot, "FMUstate")?;
     if slot.is_null() {
-        *slot = Box::into_raw(Box::new(s)) as fmi2FMUstate;
+        *slot = i.keep_state(s) as fmi2FMUstate;
     } else {
-        *snapshot::<M>(*slot)? = s;
+        *i.state_mut(*slot as usize)? = s;
     }
     Ok(Status::Ok)
 }
 
 /// # Safety
-/// As `call`; `state` points to NULL or to a state of this FMU.
+/// As `call`; `state` is NULL or points to an FMUstate pointer.
 pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    call::<M>(c, Func::GetFmuState, |i| store(state, i.snapshot()))
+    call::<M>(c, Func::GetFmuState, |i| {
+        let s = i.snapshot();
+        store(i, state, s)
+    })
 }
 
 /// # Safety
-/// As `call`; `state` is a state of this FMU.
+/// As `call`. `state` is only compared with the instance's live states, never read.
 pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    call::<M>(c, Func::SetFmuState, |i| i.restore(snapshot::<M>(state)?))
+    call::<M>(c, Func::SetFmuState, |i| i.restore_state(state as usize))
 }
 
 /// # Safety
-/// As `call`; `state` points to NULL or to a state of this FMU, which is invalid afterwards.
+/// As `call`; `state` is NULL or points to an FMUstate pointer, which is invalid afterwards.
 pub unsafe fn free_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    call::<M>(c, Func::FreeFmuState, |_| {
+    call::<M>(c, Func::FreeFmuState, |i| {
         let slot = out(state, "FMUstate")?;
         if !slot.is_null() {
-            snapshot::<M>(*slot)?.retire();
-            drop(Box::from_raw(*slot as *mut Snapshot<M>));
+            i.free_state(*slot as usize)?;
             *slot = ptr::null_mut();
         }
         Ok(Status::Ok)
@@ -320,10 +313,11 @@ pub unsafe fn free_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUs
 }
 
 /// # Safety
-/// As `call`; `state` is a state of this FMU.
+/// As `call`; `size` is NULL or writable.
 pub unsafe fn serialized_size<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
-    call::<M>(c, Func::SerializeFmuState, |_| {
-        *out(size, "size")? = snapshot::<M>(state)?.serialize().len();
+    call::<M>(c, Func::SerializeFmuState, |i| {
+        let n = i.state_mut(state as usize)?.serialize().len();
+        *out(size, "size")? = n;
         Ok(Status::Ok)
     })
 }
@@ -331,8 +325,8 @@ pub unsafe fn serialized_size<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate
 /// # Safety
 /// As `call`; `bytes` holds `size` bytes.
 pub unsafe fn serialize<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
-    call::<M>(c, Func::SerializeFmuState, |_| {
-        let data = snapshot::<M>(state)?.serialize();
+    call::<M>(c, Func::SerializeFmuState, |i| {
+        let data = i.state_mut(state as usize)?.serialize();
         let target = slice_mut(bytes as *mut u8, size, "serializedState")?;
         if target.len() < data.len() {
             return Err(format!("serializedState has {size} bytes; fmi2SerializedFMUstateSize asked for {}", data.len()));
@@ -343,11 +337,11 @@ pub unsafe fn serialize<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate, byte
 }
 
 /// # Safety
-/// As `call`; `bytes` holds `size` bytes; `state` points to NULL or to a state of this FMU.
+/// As `call`; `bytes` holds `size` bytes; `state` is NULL or points to an FMUstate pointer.
 pub unsafe fn deserialize<M: FmuModel>(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
-    call::<M>(c, Func::DeserializeFmuState, |_| {
+    call::<M>(c, Func::DeserializeFmuState, |i| {
         let s = Snapshot::<M>::deserialize(slice(bytes as *const u8, size, "serializedState")?)?;
-        store(state, s)
+        store(i, state, s)
     })
 }
 

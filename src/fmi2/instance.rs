@@ -1,6 +1,8 @@
 //! One FMU instance in safe Rust: the state machine of FMI 2.0 co-simulation, time keeping,
 //! variable access by value reference and logging. `guard` turns C calls into calls here.
 
+use std::collections::HashMap;
+
 use super::logger::{escape_percent, Category, LogFilter};
 use super::state::Snapshot;
 use super::{Causality, FmuModel, Notice, Type, Value, Variability, Variable};
@@ -157,6 +159,11 @@ pub struct Instance<M: FmuModel, S: LogSink> {
     pub(crate) stop_time: Option<f64>,
     /// Table index + 1 by value reference, 0 for none: O(1) access on the step path.
     index_by_vr: Box<[u16]>,
+    /// The FMU states handed to the master and not yet freed, by address. The instance owns
+    /// them: a pointer from the master is looked up here before it is used, so a stale,
+    /// foreign or made-up FMUstate is refused without being read, and fmi2FreeInstance frees
+    /// the states the master did not ("frees all the allocated memory", FMI 2.0 2.1.5).
+    states: HashMap<usize, Box<Snapshot<M>>>,
 }
 
 impl<M: FmuModel, S: LogSink> Instance<M, S> {
@@ -177,6 +184,7 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
             start_time: 0.0,
             stop_time: None,
             index_by_vr,
+            states: HashMap::new(),
         }
     }
 
@@ -238,7 +246,8 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
         }
         self.start_time = start;
         self.time = start;
-        self.stop_time = stop;
+        // stopTime = +inf is no stop time; kept as such, a state with it serializes and reads back.
+        self.stop_time = stop.filter(|s| s.is_finite());
         Ok(Status::Ok)
     }
 
@@ -269,19 +278,22 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
         Ok(Status::Ok)
     }
 
+    // Inlined into every fmi2GetXXX and fmi2SetXXX, with the messages formatted out of line.
+    #[inline]
     fn variable(&self, vr: u32) -> Result<&'static Variable<M::Key>, String> {
         match self.index_by_vr.get(vr as usize) {
             Some(&i) if i > 0 => Ok(&M::variables()[i as usize - 1]),
-            _ => Err(format!("unknown value reference {vr}")),
+            _ => Err(unknown_vr(vr)),
         }
     }
 
+    #[inline]
     fn typed_variable(&self, vr: u32, want: &Type) -> Result<&'static Variable<M::Key>, String> {
         let v = self.variable(vr)?;
         if std::mem::discriminant(&v.ty) == std::mem::discriminant(want) {
             Ok(v)
         } else {
-            Err(format!("value reference {vr} is {}, not a {}", v.name, type_name(want)))
+            Err(wrong_type(vr, v.name, want))
         }
     }
 
@@ -332,7 +344,9 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
     }
 
     pub fn do_step(&mut self, current: f64, h: f64) -> Result<Status, String> {
-        if !(h > 0.0 && h.is_finite()) {
+        // Positive and finite, written as h <= MAX: LLVM turns `h > 0.0 && h.is_finite()` into
+        // a floating-point class test that x86-64 expands to some twenty integer instructions.
+        if !(h > 0.0 && h <= f64::MAX) {
             return Err(format!("communicationStepSize = {h} must be positive and finite"));
         }
         let tol = time_tolerance(self.time);
@@ -342,6 +356,9 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
                 "currentCommunicationPoint = {current} is not the FMU's time {} (a master must start each step where the last one ended)",
                 self.time
             ));
+        }
+        if !(current + h).is_finite() {
+            return Err(format!("the step from {current} by {h} would end at a time that is not a finite number"));
         }
         if let Some(stop) = self.stop_time {
             if current + h > stop + time_tolerance(stop) {
@@ -367,6 +384,37 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
         Snapshot::new(self.phase, self.time, self.start_time, self.stop_time, self.model.clone())
     }
 
+    /// Keeps `s` as a new FMU state; its address is the FMUstate the master gets.
+    pub fn keep_state(&mut self, s: Snapshot<M>) -> usize {
+        let boxed = Box::new(s);
+        let address = &*boxed as *const Snapshot<M> as usize;
+        self.states.insert(address, boxed);
+        address
+    }
+
+    /// The live FMU state of this instance at `address`.
+    pub fn state_mut(&mut self, address: usize) -> Result<&mut Snapshot<M>, String> {
+        if address == 0 {
+            return Err("FMUstate is NULL".into());
+        }
+        self.states.get_mut(&address).map(|b| &mut **b).ok_or_else(|| {
+            format!("FMUstate {address:#x} is not a live state of this instance (freed already, or from another instance?)")
+        })
+    }
+
+    /// Frees the FMU state at `address`.
+    pub fn free_state(&mut self, address: usize) -> Result<(), String> {
+        self.state_mut(address)?;
+        self.states.remove(&address);
+        Ok(())
+    }
+
+    /// Puts the instance back to the FMU state at `address`.
+    pub fn restore_state(&mut self, address: usize) -> Result<Status, String> {
+        let s = self.state_mut(address)?.clone();
+        self.restore(&s)
+    }
+
     pub fn restore(&mut self, s: &Snapshot<M>) -> Result<Status, String> {
         self.phase = s.phase;
         self.time = s.time;
@@ -380,6 +428,16 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
     pub fn last_successful_time(&self) -> f64 {
         self.time
     }
+}
+
+#[cold]
+fn unknown_vr(vr: u32) -> String {
+    format!("unknown value reference {vr}")
+}
+
+#[cold]
+fn wrong_type(vr: u32, name: &str, want: &Type) -> String {
+    format!("value reference {vr} is {name}, not a {}", type_name(want))
 }
 
 fn type_name(t: &Type) -> &'static str {

@@ -80,13 +80,22 @@ impl Chassis {
     }
 
     /// A and B at speed `vx`, from the cache when vx has not changed.
+    #[inline]
     pub fn system(&mut self, vx: f64) -> Result<&ContinuousSystem, ModelError> {
         let fresh = matches!(self.continuous, Some((v, _)) if v == vx);
         if !fresh {
-            let sys = continuous_system(&self.params, vx).ok_or(ModelError::SingularMassMatrix)?;
-            self.continuous = Some((vx, sys));
+            self.rebuild_system(vx)?;
         }
         Ok(&self.continuous.as_ref().expect("filled above").1)
+    }
+
+    /// The cache miss of `system`, out of line so that the hit stays a few instructions.
+    #[cold]
+    #[inline(never)]
+    fn rebuild_system(&mut self, vx: f64) -> Result<(), ModelError> {
+        let sys = continuous_system(&self.params, vx).ok_or(ModelError::SingularMassMatrix)?;
+        self.continuous = Some((vx, sys));
+        Ok(())
     }
 
     /// dx/dt with the given inputs.
@@ -97,14 +106,24 @@ impl Chassis {
     }
 
     /// Advances the state by `h` with the inputs held (exact zero-order hold).
+    #[inline]
     pub fn step(&mut self, inputs: Inputs, h: f64) -> Result<(), ModelError> {
         let fresh = matches!(self.discrete, Some((v, hh, _)) if v == inputs.vx && hh == h);
         if !fresh {
-            let sys = *self.system(inputs.vx)?;
-            self.discrete = Some((inputs.vx, h, DiscreteSystem::zero_order_hold(&sys, h)));
+            self.rebuild_discrete(inputs.vx, h)?;
         }
         let d = &self.discrete.as_ref().expect("filled above").2;
         self.x = d.apply(&self.x, inputs.delta);
+        Ok(())
+    }
+
+    /// The cache miss of `step` (vx, h or a parameter changed), out of line so that the
+    /// step itself stays one matrix-vector product and two comparisons.
+    #[cold]
+    #[inline(never)]
+    fn rebuild_discrete(&mut self, vx: f64, h: f64) -> Result<(), ModelError> {
+        let sys = *self.system(vx)?;
+        self.discrete = Some((vx, h, DiscreteSystem::zero_order_hold(&sys, h)));
         Ok(())
     }
 

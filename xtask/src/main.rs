@@ -118,6 +118,12 @@ fn test() -> Result {
     let fmu = fmu()?;
     let python = python()?;
     run(cargo().args(["test", "--workspace", "--release"]).env("FMU_PATH", &fmu))?;
+    // The panic hook is compiled only for this run, never into the shipped FMU: the proof
+    // that a panic inside the model comes back as fmi2Fatal and the host lives on.
+    run(cargo()
+        .args(["test", "--release", "-p", CRATE, "--features", "panic-hook"])
+        .args(["--test", "unwinding", "--test", "fuzz_call_sequences"])
+        .env("FUZZ_CASES", "20000"))?;
     run(Command::new(&python).args(["-m", "pytest", "-q", "tests/python"]).env("FMU_PATH", &fmu))
 }
 

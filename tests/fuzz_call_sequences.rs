@@ -1,0 +1,1879 @@
+//! Call-sequence fuzzing of the C boundary: proptest drives the exported fmi2* functions in
+//! arbitrary order with arbitrary arguments, on three instance slots (two instantiated at the
+//! start, the third empty so that calls on it pass a NULL instance), and checks every
+//! returned status against a second implementation of the FMI 2.0 co-simulation state machine
+//! written here from the standard (section 4.2.4), not from `src/fmi2/instance.rs`.
+//!
+//! Properties checked after every call:
+//! - nothing panics across the boundary and nothing aborts (the test process survives);
+//! - the status is one the oracle allows for that call, state and arguments: a call that the
+//!   state machine forbids, or whose arguments are wrong (NULL arrays with nvr > 0, huge nvr,
+//!   unknown value references, NaN or infinite reals, negative vx, step sizes <= 0, a
+//!   currentCommunicationPoint that is not the FMU's time, a step past stopTime, a FMUstate
+//!   pointer that is not a live state of this instance, damaged serialized states), returns
+//!   fmi2Error; a well-formed call on physical, sane values returns fmi2OK; fmi2Fatal only
+//!   comes from the panic hook;
+//! - every Real that comes back with fmi2OK is finite, and every settable variable reads back
+//!   exactly what was last set (through set, reset, FMU states and serialization);
+//! - every fmi2Error is explained by an error line in the log, no line of an OK call is an
+//!   error, every line carries the instance name and a declared category, and no single call
+//!   logs more than a few lines.
+//!
+//! Bounded by FUZZ_CASES (default 60000 cases, about a minute in release mode) and
+//! FUZZ_MAX_OPS (operations per case); FUZZ_SEED fixes the random seed. The number of C calls
+//! made ("executions") is printed at the end. A long run by hand:
+//!     FUZZ_CASES=1000000 cargo test --release --test fuzz_call_sequences -- --nocapture
+//! With `--features panic-hook` the oracle expects fmi2Fatal from a step with the trigger.
+mod common;
+
+use std::collections::BTreeMap;
+use std::ffi::{c_char, CStr, CString};
+use std::ptr;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
+
+use common::{callbacks, guid, LogLine, DISCARD, ERROR, FATAL, OK};
+use fmi_sys::fmi2::*;
+use oscillatable_pack_chassis::fmi2::exports::*;
+use oscillatable_pack_chassis::fmi2::{Causality, Type, Variability};
+use oscillatable_pack_chassis::variables::VARIABLES;
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+
+const DEFAULT_CASES: u32 = 60_000;
+const DEFAULT_MAX_OPS: usize = 120;
+
+/// Every call of an exported fmi2* function made by this file.
+static CALLS: AtomicU64 = AtomicU64::new(0);
+
+/// (function, state before the call) -> count of each returned status: what the run reached.
+static REACHED: Mutex<BTreeMap<(&'static str, &'static str), [u64; 5]>> = Mutex::new(BTreeMap::new());
+
+fn reached(what: &'static str, st: Option<St>, status: fmi2Status) {
+    let state = st.map_or("no instance (NULL)", St::name);
+    REACHED.lock().unwrap().entry((what, state)).or_default()[status.min(4) as usize] += 1;
+}
+
+fn counted<T>(f: impl FnOnce() -> T) -> T {
+    CALLS.fetch_add(1, Ordering::Relaxed);
+    f()
+}
+
+fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+}
+
+// ------------------------------------------------------------------------------------------
+// The oracle: FMI 2.0 co-simulation state machine (section 4.2.4), for the states a
+// synchronous slave can be in. doStep never returns fmi2Pending or fmi2Discard here, so
+// stepInProgress, stepFailed and stepCanceled are never entered.
+// ------------------------------------------------------------------------------------------
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum St {
+    Instantiated,
+    InitMode,
+    StepComplete,
+    Terminated,
+    Error,
+    Fatal,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Api {
+    SetDebugLogging,
+    SetupExperiment,
+    EnterInit,
+    ExitInit,
+    Terminate,
+    Reset,
+    Get,
+    Set,
+    FmuState,
+    DirectionalDerivative,
+    SetRealInputDerivatives,
+    GetRealOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+}
+
+/// The "x" marks of the standard's table, column by column.
+fn allowed(api: Api, s: St) -> bool {
+    use St::*;
+    match api {
+        // Every state but fatal: debug logging, reset, FMU state handling.
+        Api::SetDebugLogging | Api::Reset | Api::FmuState => s != Fatal,
+        Api::SetupExperiment | Api::EnterInit => s == Instantiated,
+        Api::ExitInit => s == InitMode,
+        Api::Terminate => s == StepComplete,
+        Api::Get | Api::DirectionalDerivative => matches!(s, InitMode | StepComplete | Terminated | Error),
+        Api::Set | Api::SetRealInputDerivatives => matches!(s, Instantiated | InitMode | StepComplete),
+        Api::GetRealOutputDerivatives => matches!(s, StepComplete | Terminated | Error),
+        Api::DoStep => s == StepComplete,
+        // Only in stepInProgress, which a synchronous slave never enters.
+        Api::CancelStep => false,
+        Api::GetStatus => matches!(s, StepComplete | Terminated),
+    }
+}
+
+/// A set of statuses, one bit per fmi2Status value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Allowed(u8);
+
+impl St {
+    fn name(self) -> &'static str {
+        match self {
+            St::Instantiated => "Instantiated",
+            St::InitMode => "InitializationMode",
+            St::StepComplete => "StepComplete",
+            St::Terminated => "Terminated",
+            St::Error => "Error",
+            St::Fatal => "Fatal",
+        }
+    }
+}
+
+impl Allowed {
+    fn only(s: fmi2Status) -> Self {
+        Allowed(1 << s)
+    }
+    fn ok_or_error() -> Self {
+        Allowed((1 << OK) | (1 << ERROR))
+    }
+    fn has(self, s: fmi2Status) -> bool {
+        s < 8 && self.0 & (1 << s) != 0
+    }
+}
+
+fn status_name(s: fmi2Status) -> &'static str {
+    match s {
+        0 => "fmi2OK",
+        1 => "fmi2Warning",
+        2 => "fmi2Discard",
+        3 => "fmi2Error",
+        4 => "fmi2Fatal",
+        5 => "fmi2Pending",
+        _ => "not an fmi2Status",
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Val {
+    Real(f64),
+    Bool(bool),
+}
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+/// Start values of the settable variables: model-spec section 2 (the paper's vehicle), the
+/// FMU's documented input start values, vxLow and ayLinearMax.
+fn start_value(name: &str) -> Val {
+    Val::Real(match name {
+        "delta" => 0.0,
+        "vx" => 100.0 / 3.6,
+        "m" => 1570.0,
+        "mb" => 597.0,
+        "Iz" => 2230.0,
+        "Izb" => 328.0,
+        "a" => 1.25,
+        "b" => 1.31,
+        "Caf" => 124896.0,
+        "Car" => 197736.0,
+        "Kb" => 25.0 / DEG,
+        "Cb" => 18.0 / DEG,
+        "lc" => 1.28,
+        "e1" | "e2" => 0.0,
+        "packStrokeMax" => 8.0 * DEG,
+        "vxLow" => 0.5,
+        "ayLinearMax" => 4.0,
+        "packLocked" => return Val::Bool(false),
+        other => panic!("{other} is not settable"),
+    })
+}
+
+fn settable(i: usize) -> bool {
+    matches!(VARIABLES[i].causality, Causality::Input | Causality::Parameter)
+}
+
+fn is_real(i: usize) -> bool {
+    matches!(VARIABLES[i].ty, Type::Real { .. })
+}
+
+/// The oracle's view of one instance.
+#[derive(Debug, Clone)]
+struct Shadow {
+    st: St,
+    time: f64,
+    start: f64,
+    stop: Option<f64>,
+    /// By index into VARIABLES; None for outputs and calculated parameters.
+    values: Vec<Option<Val>>,
+    /// False after a forged serialized state put extreme numbers into the chassis state.
+    state_sane: bool,
+}
+
+impl Shadow {
+    fn new() -> Self {
+        Shadow {
+            st: St::Instantiated,
+            time: 0.0,
+            start: 0.0,
+            stop: None,
+            values: (0..VARIABLES.len()).map(|i| settable(i).then(|| start_value(VARIABLES[i].name))).collect(),
+            state_sane: true,
+        }
+    }
+
+    fn real(&self, name: &str) -> f64 {
+        let i = VARIABLES.iter().position(|v| v.name == name).unwrap();
+        match self.values[i] {
+            Some(Val::Real(x)) => x,
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+
+    /// Model-spec section 2-3: a physical vehicle (positive masses and inertias, the pack
+    /// lighter than the vehicle and with less inertia, a positive wheelbase, positive
+    /// cornering stiffnesses, a pack mount that does not feed energy in, positive limits).
+    fn physical(&self) -> bool {
+        let r = |n| self.real(n);
+        r("m") > 0.0
+            && r("mb") > 0.0
+            && r("mb") < r("m")
+            && r("Iz") > 0.0
+            && r("Izb") > 0.0
+            && r("Izb") < r("Iz")
+            && r("a") + r("b") > 0.0
+            && r("Caf") > 0.0
+            && r("Car") > 0.0
+            && r("Kb") >= 0.0
+            && r("Cb") >= 0.0
+            && r("lc") > 0.0
+            && r("packStrokeMax") > 0.0
+            && r("vxLow") > 0.0
+            && r("ayLinearMax") > 0.0
+    }
+
+    /// A vehicle whose motion cannot grow without bound: axles either side of O, understeer
+    /// (b Car > a Caf, so K_us > 0 and the single-track model is stable at every speed, the
+    /// low-speed form included), the pack on its bearing over O (e1 = e2 = 0), a passive mount.
+    /// Anything else may be unstable, and a long step of an unstable vehicle overflows.
+    fn stable(&self) -> bool {
+        let r = |n| self.real(n);
+        r("a") > 0.0 && r("b") > 0.0 && r("b") * r("Car") > r("a") * r("Caf") && r("e1") == 0.0 && r("e2") == 0.0
+    }
+
+    /// Values within a few decades of the paper's: the model must compute with them, so a
+    /// well-formed call must succeed. Outside, refusing with fmi2Error is fine too.
+    fn sane(&self) -> bool {
+        self.time.abs() <= 1e12
+            && self.state_sane
+            && VARIABLES.iter().enumerate().all(|(i, v)| match self.values[i] {
+                Some(Val::Real(x)) => sane_value(v.name, x),
+                _ => true,
+            })
+    }
+}
+
+fn sane_value(name: &str, x: f64) -> bool {
+    if !x.is_finite() {
+        return false;
+    }
+    match name {
+        "delta" | "e1" | "e2" => x.abs() <= 10.0,
+        "vx" => (0.0..=1e3).contains(&x),
+        _ => {
+            let Val::Real(s) = start_value(name) else { unreachable!() };
+            x == 0.0 || (x.abs() >= 0.999e-3 * s.abs() && x.abs() <= 1.001e3 * s.abs())
+        }
+    }
+}
+
+fn sane_step(h: f64) -> bool {
+    (1e-9..=1e4).contains(&h)
+}
+
+/// The FMU's time tolerance is not in the standard; this FMU documents a relative 1e-9. The
+/// oracle insists only where the answer is clear: drift below 1e-10 must be accepted, an
+/// offset above 1e-8 must be refused.
+enum Cmp {
+    Same,
+    Different,
+    Unclear,
+}
+
+fn compare_time(a: f64, b: f64) -> Cmp {
+    let d = (a - b).abs();
+    let scale = a.abs().max(b.abs()).max(1.0);
+    if d <= 1e-10 * scale {
+        Cmp::Same
+    } else if d > 1e-8 * scale || d.is_nan() {
+        Cmp::Different
+    } else {
+        Cmp::Unclear
+    }
+}
+
+// ------------------------------------------------------------------------------------------
+// Operations: the fuzzer's vocabulary. Choices that depend on the state (which FMU state,
+// the FMU's current time) are resolved when the operation runs, so shrinking keeps them
+// meaningful.
+// ------------------------------------------------------------------------------------------
+
+#[cfg(feature = "panic-hook")]
+const TRIGGER: f64 = oscillatable_pack_chassis::PANIC_TRIGGER_DELTA;
+#[cfg(not(feature = "panic-hook"))]
+const TRIGGER: f64 = f64::NAN;
+
+const SPECIALS: [f64; 15] = [
+    f64::NAN,
+    f64::INFINITY,
+    f64::NEG_INFINITY,
+    0.0,
+    -0.0,
+    f64::MAX,
+    -f64::MAX,
+    f64::MIN_POSITIVE,
+    5e-324,
+    1e300,
+    -1e300,
+    -1.0,
+    1e-300,
+    1e6,
+    TRIGGER,
+];
+const SCALES: [f64; 9] = [1e-3, 0.5, 0.9, 1.0, 1.1, 2.0, 1e3, -1.0, -0.5];
+
+#[derive(Debug, Clone, Copy)]
+enum RealArg {
+    Lit(f64),
+    /// A multiple of the variable's start value (of 0.05 for a zero start).
+    Scale(f64),
+}
+
+impl RealArg {
+    fn resolve(self, var: usize) -> f64 {
+        match self {
+            RealArg::Lit(x) => x,
+            RealArg::Scale(k) => match settable(var).then(|| start_value(VARIABLES[var].name)) {
+                Some(Val::Real(s)) if s != 0.0 => k * s,
+                _ => k * 0.05,
+            },
+        }
+    }
+}
+
+fn real_arg() -> impl Strategy<Value = RealArg> {
+    prop_oneof![
+        3 => prop::sample::select(&SPECIALS[..]).prop_map(RealArg::Lit),
+        5 => prop::sample::select(&SCALES[..]).prop_map(RealArg::Scale),
+        2 => (-10.0f64..10.0).prop_map(RealArg::Lit),
+        2 => (0.0f64..1.0).prop_map(RealArg::Lit),
+    ]
+}
+
+/// Which variable a value reference names.
+#[derive(Debug, Clone, Copy)]
+enum VarRef {
+    /// An input or parameter (mostly Reals).
+    Settable(u8),
+    /// Any row of the table.
+    Any(u8),
+    /// An input or a tunable parameter: settable while the simulation runs.
+    Live(u8),
+    /// A value reference the FMU does not have.
+    Unknown(u32),
+}
+
+const UNKNOWN_VRS: [u32; 9] = [0, 3, 9, 21, 99, 117, 206, 9999, u32::MAX];
+
+fn var_ref() -> impl Strategy<Value = VarRef> {
+    prop_oneof![
+        6 => any::<u8>().prop_map(VarRef::Settable),
+        6 => any::<u8>().prop_map(VarRef::Live),
+        4 => any::<u8>().prop_map(VarRef::Any),
+        1 => prop::sample::select(&UNKNOWN_VRS[..]).prop_map(VarRef::Unknown),
+    ]
+}
+
+impl VarRef {
+    /// (value reference, index into VARIABLES if it is one of them).
+    fn resolve(self) -> (u32, Option<usize>) {
+        match self {
+            VarRef::Settable(k) => {
+                let idx: Vec<usize> = (0..VARIABLES.len()).filter(|&i| settable(i)).collect();
+                let i = idx[k as usize % idx.len()];
+                (VARIABLES[i].vr, Some(i))
+            }
+            VarRef::Live(k) => {
+                let idx: Vec<usize> = (0..VARIABLES.len())
+                    .filter(|&i| VARIABLES[i].causality == Causality::Input || (settable(i) && VARIABLES[i].variability == Variability::Tunable))
+                    .collect();
+                let i = idx[k as usize % idx.len()];
+                (VARIABLES[i].vr, Some(i))
+            }
+            VarRef::Any(k) => {
+                let i = k as usize % VARIABLES.len();
+                (VARIABLES[i].vr, Some(i))
+            }
+            VarRef::Unknown(vr) => (vr, VARIABLES.iter().position(|v| v.vr == vr)),
+        }
+    }
+}
+
+/// How the arrays of a get or set are passed.
+#[derive(Debug, Clone, Copy)]
+enum Arrays {
+    Normal,
+    NullVr,
+    NullValues,
+    /// nvr = 0 with NULL arrays.
+    Empty,
+    /// A huge nvr with NULL arrays.
+    Huge(usize),
+}
+
+fn arrays() -> impl Strategy<Value = Arrays> {
+    prop_oneof![
+        12 => Just(Arrays::Normal),
+        1 => Just(Arrays::NullVr),
+        1 => Just(Arrays::NullValues),
+        1 => Just(Arrays::Empty),
+        1 => prop::sample::select(vec![usize::MAX, isize::MAX as usize, 1 << 40, 3]).prop_map(Arrays::Huge),
+    ]
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Instantiation {
+    Valid { logging_on: bool },
+    WrongGuid,
+    NullGuid,
+    EmptyName,
+    NullName,
+    ModelExchange,
+    NullCallbacks,
+    NoLogger,
+}
+
+#[derive(Debug, Clone)]
+enum Category {
+    Known(u8),
+    Unknown(String),
+    Null,
+    NotUtf8,
+}
+
+const CATEGORIES: [&str; 6] = ["logEvents", "logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal", "logAll"];
+
+#[derive(Debug, Clone)]
+enum Categories {
+    None,
+    NullArray(usize),
+    List(Vec<Category>),
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Stop {
+    Undefined,
+    Same,
+    After(f64),
+    Before,
+    Lit(f64),
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Current {
+    Exact,
+    /// Off by k * 1e-12 relative: a master's accumulated rounding.
+    Drift(i8),
+    /// Off by k * 1e-4 relative.
+    Off(i8),
+    Lit(f64),
+}
+
+#[derive(Debug, Clone, Copy)]
+enum StepSize {
+    Lit(f64),
+    ToStop,
+    PastStop,
+}
+
+const GOOD_H: [f64; 6] = [1e-3, 1e-2, 0.1, 1.0, 100.0, 1e-9];
+const BAD_H: [f64; 9] = [0.0, -0.0, -1e-3, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, 5e-324, f64::MAX];
+
+/// An FMUstate pointer as the master passes it.
+#[derive(Debug, Clone, Copy)]
+enum StateRef {
+    Null,
+    /// A live state of this instance.
+    Own(u8),
+    /// A live state of the other instance.
+    Foreign(u8),
+    /// A state already freed (by fmi2FreeFMUstate or with its instance).
+    Stale(u8),
+    /// A pointer to memory that is not an FMU state.
+    Garbage(u8),
+}
+
+fn state_ref() -> impl Strategy<Value = StateRef> {
+    prop_oneof![
+        1 => Just(StateRef::Null),
+        8 => any::<u8>().prop_map(StateRef::Own),
+        1 => any::<u8>().prop_map(StateRef::Foreign),
+        2 => any::<u8>().prop_map(StateRef::Stale),
+        1 => any::<u8>().prop_map(StateRef::Garbage),
+    ]
+}
+
+/// Where fmi2GetFMUstate and fmi2DeSerializeFMUstate write.
+#[derive(Debug, Clone, Copy)]
+enum Target {
+    /// *FMUstate == NULL: a new state.
+    New,
+    /// *FMUstate is the given pointer: overwrite it.
+    Into(StateRef),
+    /// FMUstate itself is NULL.
+    NullPtr,
+}
+
+fn target() -> impl Strategy<Value = Target> {
+    prop_oneof![
+        5 => Just(Target::New),
+        3 => state_ref().prop_map(Target::Into),
+        1 => Just(Target::NullPtr),
+    ]
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Buffer {
+    Exact,
+    Larger(u8),
+    Smaller(u8),
+    Null,
+}
+
+/// Serialized bytes given to fmi2DeSerializeFMUstate.
+#[derive(Debug, Clone)]
+enum Bytes {
+    /// One that an earlier fmi2SerializeFMUstate wrote, unchanged.
+    Pool(u8),
+    Truncated(u8, u16),
+    Extended(u8, Vec<u8>),
+    /// One byte changed, checksum left as it was.
+    Flipped(u8, u16, u8),
+    /// One byte changed and the checksum recomputed: the content is checked, not just the
+    /// envelope.
+    Forged(u8, u16, u8),
+    /// A Real field of the model part replaced, checksum recomputed.
+    ForgedReal(u8, u8, f64),
+    Random(Vec<u8>),
+    NullWithSize(usize),
+}
+
+fn bytes() -> impl Strategy<Value = Bytes> {
+    prop_oneof![
+        4 => any::<u8>().prop_map(Bytes::Pool),
+        1 => (any::<u8>(), any::<u16>()).prop_map(|(p, n)| Bytes::Truncated(p, n)),
+        1 => (any::<u8>(), prop::collection::vec(any::<u8>(), 1..9)).prop_map(|(p, v)| Bytes::Extended(p, v)),
+        1 => (any::<u8>(), any::<u16>(), 1u8..=255).prop_map(|(p, i, x)| Bytes::Flipped(p, i, x)),
+        3 => (any::<u8>(), any::<u16>(), prop::sample::select(vec![0u8, 1, 2, 5, 0x7f, 0x80, 0xff])).prop_map(|(p, i, x)| Bytes::Forged(p, i, x)),
+        3 => (any::<u8>(), any::<u8>(), prop::sample::select(&SPECIALS[..])).prop_map(|(p, i, x)| Bytes::ForgedReal(p, i, x)),
+        1 => prop::collection::vec(any::<u8>(), 0..300).prop_map(Bytes::Random),
+        1 => prop::sample::select(vec![1usize, 100, usize::MAX]).prop_map(Bytes::NullWithSize),
+    ]
+}
+
+#[derive(Debug, Clone)]
+enum Op {
+    Instantiate(u8, Instantiation),
+    Free(u8),
+    TypesPlatformAndVersion,
+    SetDebugLogging(u8, bool, Categories),
+    Setup(u8, Option<f64>, f64, Stop),
+    EnterInit(u8),
+    ExitInit(u8),
+    /// Setup from 0 without stop time, enter and exit initialization: three calls.
+    Initialize(u8),
+    /// fmi2Reset, then as Initialize, with a stop time or not: four calls.
+    Restart(u8, bool),
+    Terminate(u8),
+    Reset(u8),
+    SetReal(u8, Vec<(VarRef, RealArg)>, Arrays),
+    GetReal(u8, Vec<VarRef>, Arrays),
+    /// fmi2GetReal of every output and calculated parameter.
+    GetAllReals(u8),
+    SetBoolean(u8, Vec<(VarRef, i32)>, Arrays),
+    GetBoolean(u8, Vec<VarRef>, Arrays),
+    /// fmi2Get/SetInteger/String: this FMU has no such variables.
+    OtherType(u8, u8, Vec<u32>, Arrays),
+    DoStep(u8, Current, StepSize, bool),
+    /// n steps at the FMU's time with a steer input set before each, and a yaw rate read.
+    Run(u8, u16, u8, RealArg),
+    GetStatus(u8, u8, u32, bool),
+    Unsupported(u8, u8),
+    /// delta = 1234.5: with the panic-hook feature the next step panics inside the model.
+    ArmPanic(u8),
+    GetFmuState(u8, Target),
+    SetFmuState(u8, StateRef),
+    FreeFmuState(u8, Option<StateRef>),
+    SerializedSize(u8, StateRef, bool),
+    Serialize(u8, StateRef, Buffer),
+    Deserialize(u8, Bytes, Target),
+}
+
+fn slot() -> impl Strategy<Value = u8> {
+    prop_oneof![12 => Just(0u8), 6 => Just(1u8), 1 => Just(2u8)]
+}
+
+fn op() -> impl Strategy<Value = Op> {
+    let instantiation = prop_oneof![
+        8 => any::<bool>().prop_map(|logging_on| Instantiation::Valid { logging_on }),
+        1 => Just(Instantiation::WrongGuid),
+        1 => Just(Instantiation::NullGuid),
+        1 => Just(Instantiation::EmptyName),
+        1 => Just(Instantiation::NullName),
+        1 => Just(Instantiation::ModelExchange),
+        1 => Just(Instantiation::NullCallbacks),
+        1 => Just(Instantiation::NoLogger),
+    ];
+    let category = prop_oneof![
+        6 => any::<u8>().prop_map(Category::Known),
+        1 => "[a-z%]{0,12}".prop_map(Category::Unknown),
+        1 => Just(Category::Null),
+        1 => Just(Category::NotUtf8),
+    ];
+    let categories = prop_oneof![
+        2 => Just(Categories::None),
+        1 => prop::sample::select(vec![1usize, 7, usize::MAX]).prop_map(Categories::NullArray),
+        4 => prop::collection::vec(category, 1..4).prop_map(Categories::List),
+    ];
+    let start = prop::sample::select(vec![0.0, 0.0, 1.5, -10.0, 1e9, 1e300, f64::NAN, f64::INFINITY, f64::NEG_INFINITY]);
+    let tolerance = prop::option::of(prop::sample::select(vec![1e-6, 0.0, -1.0, f64::NAN]));
+    let stop = prop_oneof![
+        4 => Just(Stop::Undefined),
+        1 => Just(Stop::Same),
+        3 => prop::sample::select(vec![0.05, 1.0, 100.0]).prop_map(Stop::After),
+        1 => Just(Stop::Before),
+        1 => prop::sample::select(vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY]).prop_map(Stop::Lit),
+    ];
+    let current = prop_oneof![
+        12 => Just(Current::Exact),
+        2 => (-5i8..=5).prop_map(Current::Drift),
+        1 => prop::sample::select(vec![-3i8, -1, 1, 7]).prop_map(Current::Off),
+        1 => prop::sample::select(vec![f64::NAN, f64::INFINITY, -1.0, 1e300]).prop_map(Current::Lit),
+    ];
+    let step_size = prop_oneof![
+        8 => prop::sample::select(&GOOD_H[..]).prop_map(StepSize::Lit),
+        3 => prop::sample::select(&BAD_H[..]).prop_map(StepSize::Lit),
+        1 => Just(StepSize::ToStop),
+        1 => Just(StepSize::PastStop),
+    ];
+    let buffer = prop_oneof![
+        6 => Just(Buffer::Exact),
+        1 => (1u8..=64).prop_map(Buffer::Larger),
+        1 => any::<u8>().prop_map(Buffer::Smaller),
+        1 => Just(Buffer::Null),
+    ];
+    let status_kind = prop::sample::select(vec![0u32, 1, 2, 2, 3, 3, 99, u32::MAX]);
+    let bool_value = prop::sample::select(vec![0i32, 1, 1, 0, 2, -1]);
+    prop_oneof![
+        3 => (slot(), instantiation).prop_map(|(s, i)| Op::Instantiate(s, i)),
+        1 => slot().prop_map(Op::Free),
+        1 => Just(Op::TypesPlatformAndVersion),
+        2 => (slot(), any::<bool>(), categories).prop_map(|(s, on, c)| Op::SetDebugLogging(s, on, c)),
+        2 => (slot(), tolerance, start, stop).prop_map(|(s, t, a, b)| Op::Setup(s, t, a, b)),
+        2 => slot().prop_map(Op::EnterInit),
+        2 => slot().prop_map(Op::ExitInit),
+        4 => slot().prop_map(Op::Initialize),
+        8 => (slot(), prop::bool::weighted(0.3)).prop_map(|(s, stop)| Op::Restart(s, stop)),
+        2 => slot().prop_map(Op::Terminate),
+        3 => slot().prop_map(Op::Reset),
+        10 => (slot(), prop::collection::vec((var_ref(), real_arg()), 0..4), arrays()).prop_map(|(s, v, a)| Op::SetReal(s, v, a)),
+        5 => (slot(), prop::collection::vec(var_ref(), 0..6), arrays()).prop_map(|(s, v, a)| Op::GetReal(s, v, a)),
+        5 => slot().prop_map(Op::GetAllReals),
+        2 => (slot(), prop::collection::vec((var_ref(), bool_value), 0..3), arrays()).prop_map(|(s, v, a)| Op::SetBoolean(s, v, a)),
+        2 => (slot(), prop::collection::vec(var_ref(), 0..4), arrays()).prop_map(|(s, v, a)| Op::GetBoolean(s, v, a)),
+        1 => (slot(), 0u8..4, prop::collection::vec(prop::sample::select(vec![0u32, 1, 2, 100, 9999]), 0..3), arrays()).prop_map(|(s, w, v, a)| Op::OtherType(s, w, v, a)),
+        12 => (slot(), current, step_size, any::<bool>()).prop_map(|(s, c, h, n)| Op::DoStep(s, c, h, n)),
+        4 => (slot(), 1u16..300, 0u8..4, real_arg()).prop_map(|(s, n, h, d)| Op::Run(s, n, h, d)),
+        2 => (slot(), 0u8..5, status_kind, any::<bool>()).prop_map(|(s, w, k, n)| Op::GetStatus(s, w, k, n)),
+        1 => (slot(), 0u8..4).prop_map(|(s, w)| Op::Unsupported(s, w)),
+        1 => slot().prop_map(Op::ArmPanic),
+        5 => (slot(), target()).prop_map(|(s, t)| Op::GetFmuState(s, t)),
+        4 => (slot(), state_ref()).prop_map(|(s, r)| Op::SetFmuState(s, r)),
+        3 => (slot(), prop::option::weighted(0.9, state_ref())).prop_map(|(s, r)| Op::FreeFmuState(s, r)),
+        2 => (slot(), state_ref(), prop::bool::weighted(0.1)).prop_map(|(s, r, n)| Op::SerializedSize(s, r, n)),
+        4 => (slot(), state_ref(), buffer).prop_map(|(s, r, b)| Op::Serialize(s, r, b)),
+        5 => (slot(), bytes(), target()).prop_map(|(s, b, t)| Op::Deserialize(s, b, t)),
+    ]
+}
+
+// ------------------------------------------------------------------------------------------
+// The serialized-state layout as src/fmi2/state.rs documents it, decoded independently, so
+// the oracle knows whether bytes (forged ones included) describe a valid state.
+// ------------------------------------------------------------------------------------------
+
+fn fnv1a_64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3))
+}
+
+fn with_checksum(mut body: Vec<u8>) -> Vec<u8> {
+    let c = fnv1a_64(&body);
+    body.extend_from_slice(&c.to_le_bytes());
+    body
+}
+
+/// Offset of the model part in a serialized state: magic 8, version 2, GUID hash 8, phase 1,
+/// time 8, start 8, has-stop 1, stop 8, model length 4.
+const MODEL_AT: usize = 8 + 2 + 8 + 1 + 8 + 8 + 1 + 8 + 4;
+
+/// Decodes a serialized state into the oracle's Shadow, or None for bytes it must refuse.
+fn decode(bytes: &[u8], genuine_header: &[u8]) -> Option<Shadow> {
+    if bytes.len() < MODEL_AT + 8 || bytes[..18] != genuine_header[..18] {
+        return None;
+    }
+    let (body, sum) = bytes.split_at(bytes.len() - 8);
+    if fnv1a_64(body) != u64::from_le_bytes(sum.try_into().unwrap()) {
+        return None;
+    }
+    let f = |at: usize| f64::from_le_bytes(body[at..at + 8].try_into().unwrap());
+    let st = match body[18] {
+        0 => St::Instantiated,
+        1 => St::InitMode,
+        2 => St::StepComplete,
+        3 => St::Terminated,
+        4 => St::Error,
+        _ => return None,
+    };
+    let (time, start, has_stop, stop) = (f(19), f(27), body[35], f(36));
+    if has_stop > 1 || !time.is_finite() || !start.is_finite() || !stop.is_finite() {
+        return None;
+    }
+    let len = u32::from_le_bytes(body[44..48].try_into().unwrap()) as usize;
+    if body.len() - MODEL_AT != len {
+        return None;
+    }
+    let mut shadow = Shadow { st, time, start, stop: (has_stop == 1).then_some(stop), values: Shadow::new().values, state_sane: true };
+    let mut at = MODEL_AT;
+    for i in (0..VARIABLES.len()).filter(|&i| settable(i)) {
+        if is_real(i) {
+            let x = *body.get(at..at + 8).map(|b| f64::from_le_bytes(b.try_into().unwrap())).as_ref()?;
+            if !x.is_finite() || (VARIABLES[i].name == "vx" && x < 0.0) {
+                return None;
+            }
+            shadow.values[i] = Some(Val::Real(x));
+            at += 8;
+        } else {
+            shadow.values[i] = Some(Val::Bool(match body.get(at)? {
+                0 => false,
+                1 => true,
+                _ => return None,
+            }));
+            at += 1;
+        }
+    }
+    for _ in 0..4 {
+        let x = f64::from_le_bytes(body.get(at..at + 8)?.try_into().unwrap());
+        if !x.is_finite() {
+            return None;
+        }
+        shadow.state_sane &= x.abs() <= 1e6;
+        at += 8;
+    }
+    for _ in 0..2 {
+        if *body.get(at)? > 1 {
+            return None;
+        }
+        at += 1;
+    }
+    (at == body.len()).then_some(shadow)
+}
+
+/// Byte offsets of the Real fields of the model part: settable Reals, then the 4 states.
+fn real_field_offsets() -> Vec<usize> {
+    let mut at = MODEL_AT;
+    let mut out = Vec::new();
+    for i in (0..VARIABLES.len()).filter(|&i| settable(i)) {
+        if is_real(i) {
+            out.push(at);
+            at += 8;
+        } else {
+            at += 1;
+        }
+    }
+    out.extend((0..4).map(|k| at + 8 * k));
+    out
+}
+
+// ------------------------------------------------------------------------------------------
+// The harness: two instance slots, the FMU states handed out, serialized bytes.
+// ------------------------------------------------------------------------------------------
+
+struct Inst {
+    c: fmi2Component,
+    id: u64,
+    name: CString,
+    log: Box<Mutex<Vec<LogLine>>>,
+    shadow: Shadow,
+}
+
+struct StateEntry {
+    ptr: fmi2FMUstate,
+    owner: u64,
+    live: bool,
+    shadow: Shadow,
+}
+
+struct Harness {
+    slots: [Option<Inst>; 3],
+    next_id: u64,
+    states: Vec<StateEntry>,
+    pool: Vec<(Vec<u8>, Shadow)>,
+    genuine_header: Option<Vec<u8>>,
+    garbage: Vec<Box<[u64; 512]>>,
+    /// Logs of failed instantiations, kept until the case ends.
+    refused_logs: Vec<Box<Mutex<Vec<LogLine>>>>,
+}
+
+type Outcome = Result<(), TestCaseError>;
+
+macro_rules! ensure {
+    ($cond:expr, $($fmt:tt)*) => {
+        if !$cond {
+            return Err(TestCaseError::fail(format!($($fmt)*)));
+        }
+    };
+}
+
+/// What a pointer given as an FMUstate is, for the instance `me`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Kind {
+    Null,
+    Own(usize),
+    Invalid,
+}
+
+impl Harness {
+    fn new() -> Self {
+        Harness {
+            slots: [None, None, None],
+            next_id: 1,
+            states: Vec::new(),
+            pool: Vec::new(),
+            genuine_header: None,
+            garbage: vec![Box::new([0; 512]), Box::new([u64::MAX; 512]), Box::new([0x5354_4154_454f_4b21; 512])],
+            refused_logs: Vec::new(),
+        }
+    }
+
+    fn c(&self, slot: u8) -> fmi2Component {
+        self.slots[slot as usize].as_ref().map_or(ptr::null_mut(), |i| i.c)
+    }
+
+    fn id(&self, slot: u8) -> u64 {
+        self.slots[slot as usize].as_ref().map_or(0, |i| i.id)
+    }
+
+    fn resolve_state(&self, slot: u8, r: StateRef) -> fmi2FMUstate {
+        let me = self.id(slot);
+        let pick = |f: &dyn Fn(&StateEntry) -> bool, k: u8| {
+            let v: Vec<_> = self.states.iter().filter(|e| f(e)).collect();
+            if v.is_empty() {
+                ptr::null_mut()
+            } else {
+                v[k as usize % v.len()].ptr
+            }
+        };
+        match r {
+            StateRef::Null => ptr::null_mut(),
+            StateRef::Own(k) => pick(&|e| e.live && e.owner == me, k),
+            StateRef::Foreign(k) => pick(&|e| e.live && e.owner != me, k),
+            StateRef::Stale(k) => pick(&|e| !e.live, k),
+            StateRef::Garbage(k) => self.garbage[k as usize % self.garbage.len()].as_ptr() as fmi2FMUstate,
+        }
+    }
+
+    /// A pointer is a state of `me` only if it is live and `me` handed it out; a stale
+    /// pointer whose address was reused for a new state of `me` is that new state.
+    fn kind(&self, slot: u8, p: fmi2FMUstate) -> Kind {
+        if p.is_null() {
+            return Kind::Null;
+        }
+        let me = self.id(slot);
+        match self.states.iter().position(|e| e.live && e.ptr == p) {
+            Some(i) if self.states[i].owner == me => Kind::Own(i),
+            _ => Kind::Invalid,
+        }
+    }
+
+    fn add_state(&mut self, p: fmi2FMUstate, owner: u64, shadow: Shadow) {
+        // The allocator may reuse the address of a freed state.
+        self.states.retain(|e| e.ptr != p || e.live);
+        self.states.push(StateEntry { ptr: p, owner, live: true, shadow });
+    }
+
+    /// Runs one exported call on `slot` and checks its status and log against `allowed`.
+    fn check(&mut self, slot: u8, what: &'static str, allowed: Allowed, call: impl FnOnce(fmi2Component) -> fmi2Status) -> Result<fmi2Status, TestCaseError> {
+        let c = self.c(slot);
+        let before = self.slots[slot as usize].as_ref().map_or(0, |i| i.log.lock().unwrap().len());
+        let status = counted(|| call(c));
+        let Some(inst) = self.slots[slot as usize].as_mut() else {
+            // A NULL instance: nothing to log to, and only fmi2Error makes sense.
+            reached(what, None, status);
+            ensure!(status == ERROR, "{what} on a NULL instance returned {}", status_name(status));
+            return Ok(status);
+        };
+        let st = inst.shadow.st;
+        reached(what, Some(st), status);
+        ensure!(
+            allowed.has(status),
+            "{what} in state {st:?} returned {}, the oracle allows {allowed:?} (bits: OK=1 Warning=2 Discard=4 Error=8 Fatal=16)\nlog: {:?}",
+            status_name(status),
+            &inst.log.lock().unwrap()[before..]
+        );
+        let log = inst.log.lock().unwrap();
+        let new = &log[before..];
+        let name = inst.name.to_str().unwrap();
+        ensure!(new.len() <= 4, "{what} logged {} lines: {new:?}", new.len());
+        for l in new {
+            ensure!(l.instance == name, "{what}: log line for {:?}, not {name:?}", l.instance);
+            ensure!(CATEGORIES.contains(&l.category.as_str()), "{what}: undeclared category {:?}", l.category);
+            ensure!(!l.message.is_empty(), "{what}: empty log message");
+            ensure!(l.status <= FATAL, "{what}: log status {}", l.status);
+        }
+        match status {
+            ERROR => ensure!(
+                new.iter().any(|l| l.status == ERROR && l.category == "logStatusError"),
+                "{what} returned fmi2Error without logging why: {new:?}"
+            ),
+            FATAL => ensure!(
+                new.iter().any(|l| l.status == FATAL && l.category == "logStatusFatal"),
+                "{what} returned fmi2Fatal without logging why: {new:?}"
+            ),
+            _ => ensure!(new.iter().all(|l| l.status < ERROR), "{what} returned {} but logged an error: {new:?}", status_name(status)),
+        }
+        drop(log);
+        // The standard's transitions on failure.
+        match status {
+            ERROR if st != St::Fatal => inst.shadow.st = St::Error,
+            FATAL => inst.shadow.st = St::Fatal,
+            _ => {}
+        }
+        Ok(status)
+    }
+
+    fn shadow(&self, slot: u8) -> Option<&Shadow> {
+        self.slots[slot as usize].as_ref().map(|i| &i.shadow)
+    }
+
+    fn shadow_mut(&mut self, slot: u8) -> &mut Shadow {
+        &mut self.slots[slot as usize].as_mut().unwrap().shadow
+    }
+
+    /// fmi2Error if the state machine forbids `api` now (the only answer then).
+    fn gate(&self, slot: u8, api: Api) -> Option<Allowed> {
+        let s = self.shadow(slot)?;
+        if s.st == St::Fatal {
+            // After fmi2Fatal nothing but fmi2FreeInstance is defined; the FMU must still not
+            // crash, and must not pretend success.
+            return Some(Allowed((1 << ERROR) | (1 << FATAL)));
+        }
+        (!allowed(api, s.st)).then(|| Allowed::only(ERROR))
+    }
+
+    fn free(&mut self, slot: u8) {
+        if let Some(inst) = self.slots[slot as usize].take() {
+            counted(|| unsafe { fmi2FreeInstance(inst.c) });
+            // The FMU frees the states the master did not (FMI 2.0 section 2.1.5).
+            for e in self.states.iter_mut().filter(|e| e.owner == inst.id) {
+                e.live = false;
+            }
+        }
+    }
+
+    fn finish(&mut self) {
+        for s in 0..3 {
+            self.free(s);
+        }
+    }
+
+    fn run(&mut self, op: &Op) -> Outcome {
+        match op.clone() {
+            Op::Instantiate(slot, how) => self.instantiate(slot, how),
+            Op::Free(slot) => {
+                if self.slots[slot as usize].is_none() {
+                    counted(|| unsafe { fmi2FreeInstance(ptr::null_mut()) });
+                }
+                self.free(slot);
+                Ok(())
+            }
+            Op::TypesPlatformAndVersion => {
+                let tp = counted(|| unsafe { CStr::from_ptr(fmi2GetTypesPlatform()) });
+                let v = counted(|| unsafe { CStr::from_ptr(fmi2GetVersion()) });
+                ensure!(tp.to_bytes() == b"default" && v.to_bytes() == b"2.0", "{tp:?} {v:?}");
+                Ok(())
+            }
+            Op::SetDebugLogging(slot, on, cats) => self.set_debug_logging(slot, on, cats),
+            Op::Setup(slot, tol, start, stop) => self.setup(slot, tol, start, stop),
+            Op::EnterInit(slot) => self.enter_init(slot),
+            Op::ExitInit(slot) => self.exit_init(slot),
+            Op::Initialize(slot) => {
+                self.setup(slot, None, 0.0, Stop::Undefined)?;
+                self.enter_init(slot)?;
+                self.exit_init(slot)
+            }
+            Op::Restart(slot, with_stop) => {
+                self.run(&Op::Reset(slot))?;
+                self.setup(slot, None, 0.0, if with_stop { Stop::After(1.0) } else { Stop::Undefined })?;
+                self.enter_init(slot)?;
+                self.exit_init(slot)
+            }
+            Op::Terminate(slot) => {
+                let allowed = self.gate(slot, Api::Terminate).unwrap_or(Allowed::only(OK));
+                if self.check(slot, "fmi2Terminate", allowed, |c| unsafe { fmi2Terminate(c) })? == OK {
+                    self.shadow_mut(slot).st = St::Terminated;
+                }
+                Ok(())
+            }
+            Op::Reset(slot) => {
+                let allowed = self.gate(slot, Api::Reset).unwrap_or(Allowed::only(OK));
+                if self.check(slot, "fmi2Reset", allowed, |c| unsafe { fmi2Reset(c) })? == OK {
+                    *self.shadow_mut(slot) = Shadow::new();
+                }
+                Ok(())
+            }
+            Op::SetReal(slot, items, arrays) => self.set_real(slot, items, arrays),
+            Op::GetReal(slot, vars, arrays) => self.get_real(slot, vars, arrays),
+            Op::GetAllReals(slot) => {
+                let vars = (0..VARIABLES.len()).filter(|&i| !settable(i) && is_real(i)).map(|i| VarRef::Any(i as u8)).collect();
+                self.get_real(slot, vars, Arrays::Normal)
+            }
+            Op::SetBoolean(slot, items, arrays) => self.set_boolean(slot, items, arrays),
+            Op::GetBoolean(slot, vars, arrays) => self.get_boolean(slot, vars, arrays),
+            Op::OtherType(slot, which, vrs, arrays) => self.other_type(slot, which, vrs, arrays),
+            Op::DoStep(slot, current, h, nsp) => self.do_step(slot, current, h, nsp),
+            Op::Run(slot, n, h, delta) => {
+                let h = [1e-3, 1e-2, 0.05, 0.5][h as usize];
+                for k in 0..n {
+                    if self.shadow(slot).is_none_or(|s| s.st != St::StepComplete) {
+                        break;
+                    }
+                    let d = match delta {
+                        RealArg::Lit(x) => x * (k as f64 * 0.1).sin(),
+                        other => other.resolve(0),
+                    };
+                    let delta_var = VARIABLES.iter().position(|v| v.name == "delta").unwrap();
+                    self.set_real(slot, vec![(VarRef::Any(delta_var as u8), RealArg::Lit(d))], Arrays::Normal)?;
+                    self.do_step(slot, Current::Exact, StepSize::Lit(h), true)?;
+                    let yaw = VARIABLES.iter().position(|v| v.name == "yawRate").unwrap();
+                    self.get_real(slot, vec![VarRef::Any(yaw as u8)], Arrays::Normal)?;
+                }
+                Ok(())
+            }
+            Op::GetStatus(slot, which, kind, null) => self.get_status(slot, which, kind, null),
+            Op::ArmPanic(slot) => {
+                let delta = VARIABLES.iter().position(|v| v.name == "delta").unwrap();
+                self.set_real(slot, vec![(VarRef::Any(delta as u8), RealArg::Lit(1234.5))], Arrays::Normal)
+            }
+            Op::Unsupported(slot, which) => {
+                // The capability flags say these are not provided: fmi2Error wherever called.
+                let api = [Api::DirectionalDerivative, Api::SetRealInputDerivatives, Api::GetRealOutputDerivatives, Api::CancelStep][which as usize % 4];
+                let allowed = self.gate(slot, api).unwrap_or(Allowed::only(ERROR));
+                let mut buf = [0.0f64; 4];
+                let vr = [VARIABLES[2].vr; 2];
+                let order = [1 as fmi2Integer; 2];
+                match which {
+                    0 => self.check(slot, "fmi2GetDirectionalDerivative", allowed, |c| unsafe {
+                        fmi2GetDirectionalDerivative(c, vr.as_ptr(), 1, vr.as_ptr(), 1, buf.as_ptr(), buf.as_mut_ptr())
+                    })?,
+                    1 => self.check(slot, "fmi2SetRealInputDerivatives", allowed, |c| unsafe {
+                        fmi2SetRealInputDerivatives(c, vr.as_ptr(), 1, order.as_ptr(), buf.as_ptr())
+                    })?,
+                    2 => self.check(slot, "fmi2GetRealOutputDerivatives", allowed, |c| unsafe {
+                        fmi2GetRealOutputDerivatives(c, vr.as_ptr(), 1, order.as_ptr(), buf.as_mut_ptr())
+                    })?,
+                    _ => self.check(slot, "fmi2CancelStep", allowed, |c| unsafe { fmi2CancelStep(c) })?,
+                };
+                Ok(())
+            }
+            Op::GetFmuState(slot, target) => self.get_fmu_state(slot, target),
+            Op::SetFmuState(slot, r) => self.set_fmu_state(slot, r),
+            Op::FreeFmuState(slot, r) => self.free_fmu_state(slot, r),
+            Op::SerializedSize(slot, r, null) => {
+                let p = self.resolve_state(slot, r);
+                let kind = self.kind(slot, p);
+                let allowed = self.gate(slot, Api::FmuState).unwrap_or(match (kind, null) {
+                    (Kind::Own(_), false) => Allowed::only(OK),
+                    _ => Allowed::only(ERROR),
+                });
+                let mut size = usize::MAX;
+                let size_ptr: *mut usize = if null { ptr::null_mut() } else { &mut size };
+                if self.check(slot, "fmi2SerializedFMUstateSize", allowed, |c| unsafe { fmi2SerializedFMUstateSize(c, p, size_ptr) })? == OK {
+                    ensure!((MODEL_AT + 8..10_000).contains(&size), "serialized size {size}");
+                }
+                Ok(())
+            }
+            Op::Serialize(slot, r, buffer) => self.serialize(slot, r, buffer),
+            Op::Deserialize(slot, b, target) => self.deserialize(slot, b, target),
+        }
+    }
+
+    fn instantiate(&mut self, slot: u8, how: Instantiation) -> Outcome {
+        self.free(slot);
+        let log = Box::new(Mutex::new(Vec::new()));
+        let cb = callbacks(&*log);
+        let no_logger = fmi2CallbackFunctions { logger: None, ..cb };
+        let id = self.next_id;
+        self.next_id += 1;
+        // '%' and non-ASCII in the name: the logger must get it back as it was.
+        let name = CString::new(format!("fuzz%s%n-\u{e9}-{id}")).unwrap();
+        let good_guid = guid();
+        let wrong_guid = c"{00000000-0000-0000-0000-000000000000}";
+        let (mut n, mut g, mut t, mut f): (*const c_char, *const c_char, fmi2Type, *const fmi2CallbackFunctions) =
+            (name.as_ptr(), good_guid.as_ptr(), fmi2Type_fmi2CoSimulation, &cb);
+        let mut logging_on = 1;
+        match how {
+            Instantiation::Valid { logging_on: on } => logging_on = on as fmi2Boolean,
+            Instantiation::WrongGuid => g = wrong_guid.as_ptr(),
+            Instantiation::NullGuid => g = ptr::null(),
+            Instantiation::EmptyName => n = c"".as_ptr(),
+            Instantiation::NullName => n = ptr::null(),
+            Instantiation::ModelExchange => t = fmi2Type_fmi2ModelExchange,
+            Instantiation::NullCallbacks => f = ptr::null(),
+            Instantiation::NoLogger => f = &no_logger,
+        }
+        let c = counted(|| unsafe { fmi2Instantiate(n, t, g, c"file:///nonexistent/resources".as_ptr(), f, 0, logging_on) });
+        let lines = log.lock().unwrap().clone();
+        match how {
+            Instantiation::Valid { .. } => {
+                ensure!(!c.is_null(), "a valid fmi2Instantiate returned NULL: {lines:?}");
+                ensure!(lines.iter().all(|l| l.status < ERROR), "{lines:?}");
+                self.slots[slot as usize] = Some(Inst { c, id, name, log, shadow: Shadow::new() });
+            }
+            Instantiation::NullCallbacks | Instantiation::NoLogger => {
+                ensure!(c.is_null(), "{how:?} was accepted");
+                self.refused_logs.push(log);
+            }
+            _ => {
+                ensure!(c.is_null(), "{how:?} was accepted");
+                ensure!(lines.len() == 1 && lines[0].status == ERROR && lines[0].category == "logStatusError", "{how:?}: {lines:?}");
+                self.refused_logs.push(log);
+            }
+        }
+        Ok(())
+    }
+
+    fn set_debug_logging(&mut self, slot: u8, on: bool, cats: Categories) -> Outcome {
+        let owned: Vec<CString> = vec![CString::new("logNothing%d").unwrap(), CString::new(vec![0xffu8, 0xfe, b'x']).unwrap()];
+        let mut unknown = Vec::new();
+        let (ptrs, n, valid): (Vec<*const c_char>, usize, bool) = match &cats {
+            Categories::None => (vec![], 0, true),
+            Categories::NullArray(n) => (vec![], *n, false),
+            Categories::List(list) => {
+                let mut valid = true;
+                let mut ptrs = Vec::new();
+                for c in list {
+                    match c {
+                        Category::Known(k) => ptrs.push(CATEGORIES_C[*k as usize % 6].as_ptr()),
+                        Category::Unknown(s) => {
+                            valid &= CATEGORIES.contains(&s.as_str());
+                            unknown.push(CString::new(s.as_str()).unwrap());
+                            ptrs.push(unknown.last().unwrap().as_ptr());
+                        }
+                        Category::Null => {
+                            valid = false;
+                            ptrs.push(ptr::null());
+                        }
+                        Category::NotUtf8 => {
+                            valid = false;
+                            ptrs.push(owned[1].as_ptr());
+                        }
+                    }
+                }
+                let n = ptrs.len();
+                (ptrs, n, valid)
+            }
+        };
+        let array = if matches!(cats, Categories::NullArray(_)) || ptrs.is_empty() { ptr::null() } else { ptrs.as_ptr() };
+        let allowed = self.gate(slot, Api::SetDebugLogging).unwrap_or(Allowed::only(if valid { OK } else { ERROR }));
+        self.check(slot, "fmi2SetDebugLogging", allowed, |c| unsafe { fmi2SetDebugLogging(c, on as fmi2Boolean, n, array) })?;
+        drop(unknown);
+        Ok(())
+    }
+
+    fn setup(&mut self, slot: u8, tol: Option<f64>, start: f64, stop: Stop) -> Outcome {
+        let stop = match stop {
+            Stop::Undefined => None,
+            Stop::Same => Some(start),
+            Stop::After(d) => Some(start + d),
+            Stop::Before => Some(start - 1.0),
+            Stop::Lit(x) => Some(x),
+        };
+        let valid = start.is_finite() && stop.is_none_or(|s| s >= start);
+        let tolerance_doubt = tol.is_some_and(|t| !(t > 0.0));
+        let allowed = self.gate(slot, Api::SetupExperiment).unwrap_or(match (valid, tolerance_doubt) {
+            (false, _) => Allowed::only(ERROR),
+            // A tolerance that is not positive may be refused or ignored: the FMU does not
+            // use it.
+            (true, true) => Allowed::ok_or_error(),
+            (true, false) => Allowed::only(OK),
+        });
+        let status = self.check(slot, "fmi2SetupExperiment", allowed, |c| unsafe {
+            fmi2SetupExperiment(c, tol.is_some() as fmi2Boolean, tol.unwrap_or(0.0), start, stop.is_some() as fmi2Boolean, stop.unwrap_or(0.0))
+        })?;
+        if status == OK {
+            let s = self.shadow_mut(slot);
+            // A stop time of +inf is no stop time.
+            (s.time, s.start, s.stop) = (start, start, stop.filter(|x| x.is_finite()));
+        }
+        Ok(())
+    }
+
+    fn enter_init(&mut self, slot: u8) -> Outcome {
+        let allowed = self.gate(slot, Api::EnterInit).unwrap_or(Allowed::only(OK));
+        if self.check(slot, "fmi2EnterInitializationMode", allowed, |c| unsafe { fmi2EnterInitializationMode(c) })? == OK {
+            let s = self.shadow_mut(slot);
+            s.st = St::InitMode;
+            s.time = s.start;
+        }
+        Ok(())
+    }
+
+    fn exit_init(&mut self, slot: u8) -> Outcome {
+        let allowed = self.gate(slot, Api::ExitInit).unwrap_or_else(|| {
+            Allowed::only(if self.shadow(slot).is_some_and(|s| s.physical()) { OK } else { ERROR })
+        });
+        if self.check(slot, "fmi2ExitInitializationMode", allowed, |c| unsafe { fmi2ExitInitializationMode(c) })? == OK {
+            self.shadow_mut(slot).st = St::StepComplete;
+        }
+        Ok(())
+    }
+
+    /// Applies `items` to a copy of the shadow as the standard and model-spec say, stopping at
+    /// the first refused one: the expected status and the values afterwards.
+    fn predict_set(s: &Shadow, items: &[(Option<usize>, Val)]) -> (fmi2Status, Shadow) {
+        let mut after = s.clone();
+        for &(var, value) in items {
+            let Some(i) = var else { return (ERROR, after) };
+            let v = &VARIABLES[i];
+            let type_ok = matches!((&v.ty, value), (Type::Real { .. }, Val::Real(_)) | (Type::Boolean, Val::Bool(_)));
+            let settable_now = match (v.causality, s.st) {
+                (Causality::Input, _) => true,
+                (Causality::Parameter, St::Instantiated | St::InitMode) => true,
+                (Causality::Parameter, St::StepComplete) => v.variability == Variability::Tunable,
+                _ => false,
+            };
+            let value_ok = match value {
+                Val::Real(x) => x.is_finite() && !(v.name == "vx" && x < 0.0),
+                Val::Bool(_) => true,
+            };
+            if !(type_ok && settable_now && value_ok) {
+                return (ERROR, after);
+            }
+            let previous = after.values[i];
+            after.values[i] = Some(value);
+            // A tunable parameter changed during the simulation must leave a physical vehicle.
+            if s.st == St::StepComplete && v.causality == Causality::Parameter && !after.physical() {
+                after.values[i] = previous;
+                return (ERROR, after);
+            }
+        }
+        (OK, after)
+    }
+
+    fn set_real(&mut self, slot: u8, items: Vec<(VarRef, RealArg)>, arrays: Arrays) -> Outcome {
+        let resolved: Vec<(u32, Option<usize>, f64)> = items
+            .iter()
+            .map(|(r, a)| {
+                let (vr, i) = r.resolve();
+                (vr, i, a.resolve(i.unwrap_or(0)))
+            })
+            .collect();
+        let vrs: Vec<u32> = resolved.iter().map(|x| x.0).collect();
+        let values: Vec<f64> = resolved.iter().map(|x| x.2).collect();
+        let plan: Vec<(Option<usize>, Val)> = resolved.iter().map(|x| (x.1, Val::Real(x.2))).collect();
+        self.set_common(slot, "fmi2SetReal", &plan, arrays, vrs.len(), |c, n, vr_ptr, use_values| unsafe {
+            fmi2SetReal(c, vr_ptr(&vrs), n, if use_values { values.as_ptr() } else { ptr::null() })
+        })
+    }
+
+    fn set_boolean(&mut self, slot: u8, items: Vec<(VarRef, i32)>, arrays: Arrays) -> Outcome {
+        let resolved: Vec<(u32, Option<usize>, i32)> = items.iter().map(|(r, b)| (r.resolve().0, r.resolve().1, *b)).collect();
+        let vrs: Vec<u32> = resolved.iter().map(|x| x.0).collect();
+        let values: Vec<fmi2Boolean> = resolved.iter().map(|x| x.2).collect();
+        // fmi2Boolean: 0 is false, anything else true.
+        let plan: Vec<(Option<usize>, Val)> = resolved.iter().map(|x| (x.1, Val::Bool(x.2 != 0))).collect();
+        self.set_common(slot, "fmi2SetBoolean", &plan, arrays, vrs.len(), |c, n, vr_ptr, use_values| unsafe {
+            fmi2SetBoolean(c, vr_ptr(&vrs), n, if use_values { values.as_ptr() } else { ptr::null() })
+        })
+    }
+
+    fn set_common(
+        &mut self,
+        slot: u8,
+        what: &'static str,
+        plan: &[(Option<usize>, Val)],
+        arrays: Arrays,
+        len: usize,
+        call: impl FnOnce(fmi2Component, usize, &dyn Fn(&[u32]) -> *const u32, bool) -> fmi2Status,
+    ) -> Outcome {
+        let (n, null_vr, use_values) = match arrays {
+            Arrays::Normal => (len, false, true),
+            Arrays::NullVr => (len, true, true),
+            Arrays::NullValues => (len, false, false),
+            Arrays::Empty => (0, true, false),
+            Arrays::Huge(n) => (n, true, false),
+        };
+        let broken_arrays = n > 0 && (null_vr || !use_values);
+        let gated = self.gate(slot, Api::Set);
+        let prediction = match (gated, self.shadow(slot)) {
+            (None, Some(s)) if broken_arrays => Some((ERROR, s.clone())),
+            (None, Some(s)) => Some(Self::predict_set(s, &plan[..n.min(plan.len())])),
+            _ => None,
+        };
+        let allowed = gated.or(prediction.as_ref().map(|p| Allowed::only(p.0))).unwrap_or(Allowed::only(ERROR));
+        let vr_ptr = move |v: &[u32]| if null_vr || v.is_empty() { ptr::null() } else { v.as_ptr() };
+        let status = self.check(slot, what, allowed, |c| call(c, n, &vr_ptr, use_values))?;
+        // The values the FMU holds now: those set before the first refused element.
+        if let Some((expected, after)) = prediction {
+            if status == expected {
+                let s = self.shadow_mut(slot);
+                s.values = after.values;
+            }
+        }
+        Ok(())
+    }
+
+    fn expect_output(s: &Shadow, i: usize) -> Allowed {
+        let well_posed = s.physical() && s.sane();
+        let name = VARIABLES[i].name;
+        // Cb / (2 sqrt(Kb Izb)) has no value for a mount without a spring.
+        let undefined = name == "packDampingRatio" && s.real("Kb") == 0.0;
+        match (well_posed, undefined) {
+            (true, false) => Allowed::only(OK),
+            (true, true) => Allowed::only(ERROR),
+            (false, _) => Allowed::ok_or_error(),
+        }
+    }
+
+    fn get_real(&mut self, slot: u8, vars: Vec<VarRef>, arrays: Arrays) -> Outcome {
+        let resolved: Vec<(u32, Option<usize>)> = vars.iter().map(|r| r.resolve()).collect();
+        let vrs: Vec<u32> = resolved.iter().map(|x| x.0).collect();
+        let (n, null_vr, null_values) = match arrays {
+            Arrays::Normal => (vrs.len(), false, false),
+            Arrays::NullVr => (vrs.len(), true, false),
+            Arrays::NullValues => (vrs.len(), false, true),
+            Arrays::Empty => (0, true, true),
+            Arrays::Huge(n) => (n, true, true),
+        };
+        let resolved = &resolved[..n.min(resolved.len())];
+        let mut allowed = Allowed::only(OK);
+        if let Some(s) = self.shadow(slot) {
+            if n > 0 && (null_vr || null_values) {
+                allowed = Allowed::only(ERROR);
+            } else {
+                for (_, i) in resolved {
+                    match i {
+                        Some(i) if is_real(*i) => {
+                            if !settable(*i) {
+                                let e = Self::expect_output(s, *i);
+                                if e == Allowed::only(ERROR) {
+                                    allowed = e;
+                                    break;
+                                }
+                                if e != Allowed::only(OK) {
+                                    allowed = Allowed::ok_or_error();
+                                }
+                            }
+                        }
+                        _ => {
+                            allowed = Allowed::only(ERROR);
+                            break;
+                        }
+                    }
+                }
+            }
+        }
+        let allowed = self.gate(slot, Api::Get).unwrap_or(allowed);
+        let mut out = vec![f64::from_bits(0x7ff8_dead_beef_0000); vrs.len()];
+        let vr_ptr = if null_vr || vrs.is_empty() { ptr::null() } else { vrs.as_ptr() };
+        let out_ptr = if null_values || out.is_empty() { ptr::null_mut() } else { out.as_mut_ptr() };
+        let status = self.check(slot, "fmi2GetReal", allowed, |c| unsafe { fmi2GetReal(c, vr_ptr, n, out_ptr) })?;
+        if status == OK {
+            let s = self.shadow(slot).unwrap();
+            for (k, (_, i)) in resolved.iter().enumerate() {
+                let i = i.unwrap();
+                ensure!(out[k].is_finite(), "fmi2GetReal({}) returned {} with fmi2OK", VARIABLES[i].name, out[k]);
+                if let Some(Val::Real(x)) = s.values[i] {
+                    let same = out[k] == x || ((out[k] - x) / x).abs() < 4e-16;
+                    ensure!(same, "{} reads {} but was set to {x}", VARIABLES[i].name, out[k]);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn get_boolean(&mut self, slot: u8, vars: Vec<VarRef>, arrays: Arrays) -> Outcome {
+        let resolved: Vec<(u32, Option<usize>)> = vars.iter().map(|r| r.resolve()).collect();
+        let vrs: Vec<u32> = resolved.iter().map(|x| x.0).collect();
+        let (n, null_vr, null_values) = match arrays {
+            Arrays::Normal => (vrs.len(), false, false),
+            Arrays::NullVr => (vrs.len(), true, false),
+            Arrays::NullValues => (vrs.len(), false, true),
+            Arrays::Empty => (0, true, true),
+            Arrays::Huge(n) => (n, true, true),
+        };
+        let resolved = &resolved[..n.min(resolved.len())];
+        let all_boolean = resolved.iter().all(|(_, i)| i.is_some_and(|i| !is_real(i)));
+        let allowed = self.gate(slot, Api::Get).unwrap_or(Allowed::only(if (n > 0 && (null_vr || null_values)) || !all_boolean { ERROR } else { OK }));
+        let mut out = vec![-7 as fmi2Boolean; vrs.len()];
+        let vr_ptr = if null_vr || vrs.is_empty() { ptr::null() } else { vrs.as_ptr() };
+        let out_ptr = if null_values || out.is_empty() { ptr::null_mut() } else { out.as_mut_ptr() };
+        let status = self.check(slot, "fmi2GetBoolean", allowed, |c| unsafe { fmi2GetBoolean(c, vr_ptr, n, out_ptr) })?;
+        if status == OK {
+            let s = self.shadow(slot).unwrap();
+            for (k, (_, i)) in resolved.iter().enumerate() {
+                ensure!(out[k] == 0 || out[k] == 1, "fmi2GetBoolean gave {}", out[k]);
+                if let Some(Val::Bool(b)) = s.values[i.unwrap()] {
+                    ensure!((out[k] == 1) == b, "{} reads {} but was set to {b}", VARIABLES[i.unwrap()].name, out[k]);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn other_type(&mut self, slot: u8, which: u8, vrs: Vec<u32>, arrays: Arrays) -> Outcome {
+        let (n, null_vr) = match arrays {
+            Arrays::Normal | Arrays::NullValues => (vrs.len(), false),
+            Arrays::NullVr => (vrs.len(), true),
+            Arrays::Empty => (0, true),
+            Arrays::Huge(n) => (n, true),
+        };
+        let api = if which % 2 == 0 { Api::Get } else { Api::Set };
+        let allowed = self.gate(slot, api).unwrap_or(Allowed::only(if n == 0 { OK } else { ERROR }));
+        let vr_ptr = if null_vr || vrs.is_empty() { ptr::null() } else { vrs.as_ptr() };
+        let mut ints = vec![0 as fmi2Integer; vrs.len().max(1)];
+        let mut strs = vec![ptr::null::<c_char>(); vrs.len().max(1)];
+        match which {
+            0 => self.check(slot, "fmi2GetInteger", allowed, |c| unsafe { fmi2GetInteger(c, vr_ptr, n, ints.as_mut_ptr()) })?,
+            1 => self.check(slot, "fmi2SetInteger", allowed, |c| unsafe { fmi2SetInteger(c, vr_ptr, n, ints.as_ptr()) })?,
+            2 => self.check(slot, "fmi2GetString", allowed, |c| unsafe { fmi2GetString(c, vr_ptr, n, strs.as_mut_ptr()) })?,
+            _ => self.check(slot, "fmi2SetString", allowed, |c| unsafe { fmi2SetString(c, vr_ptr, n, strs.as_ptr()) })?,
+        };
+        Ok(())
+    }
+
+    fn do_step(&mut self, slot: u8, current: Current, h: StepSize, no_set_prior: bool) -> Outcome {
+        let Some(s) = self.shadow(slot).cloned() else {
+            self.check(slot, "fmi2DoStep", Allowed::only(ERROR), |c| unsafe { fmi2DoStep(c, 0.0, 0.01, 1) })?;
+            return Ok(());
+        };
+        let t = s.time;
+        let current = match current {
+            Current::Exact => t,
+            Current::Drift(k) => t + k as f64 * 1e-12 * t.abs().max(1.0),
+            Current::Off(k) => t + k as f64 * 1e-4 * t.abs().max(1.0),
+            Current::Lit(x) => x,
+        };
+        let h = match h {
+            StepSize::Lit(h) => h,
+            StepSize::ToStop => s.stop.map_or(0.01, |stop| stop - t),
+            StepSize::PastStop => s.stop.map_or(0.01, |stop| stop - t + 1.0),
+        };
+        let mut allowed = Allowed::only(OK);
+        let mut certain = true;
+        if !(h > 0.0 && h.is_finite()) {
+            allowed = Allowed::only(ERROR);
+        } else {
+            match compare_time(current, t) {
+                Cmp::Different => allowed = Allowed::only(ERROR),
+                Cmp::Unclear => certain = false,
+                Cmp::Same => {}
+            }
+            let end = current + h;
+            if allowed != Allowed::only(ERROR) {
+                if !end.is_finite() {
+                    // The step would end at a time that is not a number.
+                    allowed = Allowed::only(ERROR);
+                } else if let Some(stop) = s.stop {
+                    if end > stop {
+                        match compare_time(end, stop) {
+                            Cmp::Different => allowed = Allowed::only(ERROR),
+                            Cmp::Unclear => certain = false,
+                            Cmp::Same => {}
+                        }
+                    }
+                }
+            }
+            if allowed != Allowed::only(ERROR) {
+                if cfg!(feature = "panic-hook") && s.real("delta") == TRIGGER {
+                    allowed = if certain { Allowed::only(FATAL) } else { Allowed((1 << FATAL) | (1 << ERROR)) };
+                } else if !(s.physical() && s.sane() && s.stable() && sane_step(h)) || !certain {
+                    allowed = Allowed::ok_or_error();
+                }
+            }
+        }
+        let allowed = self.gate(slot, Api::DoStep).unwrap_or(allowed);
+        if self.check(slot, "fmi2DoStep", allowed, |c| unsafe { fmi2DoStep(c, current, h, no_set_prior as fmi2Boolean) })? == OK {
+            let extreme = !(s.physical() && s.sane() && s.stable() && sane_step(h));
+            let s = self.shadow_mut(slot);
+            s.time = current + h;
+            // Extreme inputs leave an extreme (finite) state behind them.
+            s.state_sane &= !extreme;
+        }
+        Ok(())
+    }
+
+    fn get_status(&mut self, slot: u8, which: u8, kind: u32, null: bool) -> Outcome {
+        let t = self.shadow(slot).map(|s| s.time);
+        // fmi2LastSuccessfulTime and fmi2Terminated are the statuses a synchronous slave has;
+        // the others are "not available": fmi2Discard.
+        let supported = matches!((which, kind), (1, 2) | (3, 3));
+        let allowed = self.gate(slot, Api::GetStatus).unwrap_or(Allowed::only(match (supported, null) {
+            (true, false) => OK,
+            (true, true) => ERROR,
+            (false, _) => DISCARD,
+        }));
+        let mut real = f64::NAN;
+        let mut status_value: fmi2Status = 77;
+        let mut int: fmi2Integer = 77;
+        let mut boolean: fmi2Boolean = 77;
+        let mut string: fmi2String = ptr::null();
+        let kind = kind as fmi2StatusKind;
+        let status = match which {
+            0 => self.check(slot, "fmi2GetStatus", allowed, |c| unsafe {
+                fmi2GetStatus(c, kind, if null { ptr::null_mut() } else { &mut status_value })
+            })?,
+            1 => self.check(slot, "fmi2GetRealStatus", allowed, |c| unsafe { fmi2GetRealStatus(c, kind, if null { ptr::null_mut() } else { &mut real }) })?,
+            2 => self.check(slot, "fmi2GetIntegerStatus", allowed, |c| unsafe {
+                fmi2GetIntegerStatus(c, kind, if null { ptr::null_mut() } else { &mut int })
+            })?,
+            3 => self.check(slot, "fmi2GetBooleanStatus", allowed, |c| unsafe {
+                fmi2GetBooleanStatus(c, kind, if null { ptr::null_mut() } else { &mut boolean })
+            })?,
+            _ => self.check(slot, "fmi2GetStringStatus", allowed, |c| unsafe {
+                fmi2GetStringStatus(c, kind, if null { ptr::null_mut() } else { &mut string })
+            })?,
+        };
+        if status == OK && which == 1 {
+            ensure!(Some(real) == t, "fmi2LastSuccessfulTime = {real}, the FMU's time is {t:?}");
+        }
+        if status == OK && which == 3 {
+            ensure!(boolean == 0, "fmi2Terminated = {boolean}");
+        }
+        Ok(())
+    }
+
+    fn get_fmu_state(&mut self, slot: u8, target: Target) -> Outcome {
+        let mut cell: fmi2FMUstate = match target {
+            Target::Into(r) => self.resolve_state(slot, r),
+            _ => ptr::null_mut(),
+        };
+        let kind = self.kind(slot, cell);
+        let null_ptr = matches!(target, Target::NullPtr);
+        let allowed = self.gate(slot, Api::FmuState).unwrap_or(Allowed::only(match (null_ptr, kind) {
+            (true, _) | (_, Kind::Invalid) => ERROR,
+            _ => OK,
+        }));
+        let before = cell;
+        let status = self.check(slot, "fmi2GetFMUstate", allowed, |c| unsafe {
+            fmi2GetFMUstate(c, if null_ptr { ptr::null_mut() } else { &mut cell })
+        })?;
+        if status == OK {
+            let shadow = self.shadow(slot).unwrap().clone();
+            match kind {
+                Kind::Own(i) => {
+                    ensure!(cell == before, "fmi2GetFMUstate into an existing state moved it");
+                    self.states[i].shadow = shadow;
+                }
+                _ => {
+                    ensure!(!cell.is_null(), "fmi2GetFMUstate returned OK and NULL");
+                    let id = self.id(slot);
+                    self.add_state(cell, id, shadow);
+                }
+            }
+        } else {
+            ensure!(cell == before, "a failed fmi2GetFMUstate changed *FMUstate");
+        }
+        Ok(())
+    }
+
+    fn set_fmu_state(&mut self, slot: u8, r: StateRef) -> Outcome {
+        let p = self.resolve_state(slot, r);
+        let kind = self.kind(slot, p);
+        let allowed = self.gate(slot, Api::FmuState).unwrap_or(Allowed::only(if matches!(kind, Kind::Own(_)) { OK } else { ERROR }));
+        if self.check(slot, "fmi2SetFMUstate", allowed, |c| unsafe { fmi2SetFMUstate(c, p) })? == OK {
+            let Kind::Own(i) = kind else { unreachable!() };
+            *self.shadow_mut(slot) = self.states[i].shadow.clone();
+        }
+        Ok(())
+    }
+
+    fn free_fmu_state(&mut self, slot: u8, r: Option<StateRef>) -> Outcome {
+        let mut cell = r.map_or(ptr::null_mut(), |r| self.resolve_state(slot, r));
+        let kind = self.kind(slot, cell);
+        let null_ptr = r.is_none();
+        let allowed = self.gate(slot, Api::FmuState).unwrap_or(Allowed::only(match (null_ptr, kind) {
+            (true, _) | (_, Kind::Invalid) => ERROR,
+            _ => OK,
+        }));
+        let before = cell;
+        let status = self.check(slot, "fmi2FreeFMUstate", allowed, |c| unsafe {
+            fmi2FreeFMUstate(c, if null_ptr { ptr::null_mut() } else { &mut cell })
+        })?;
+        if status == OK {
+            ensure!(cell.is_null(), "fmi2FreeFMUstate left *FMUstate = {cell:?}");
+            if let Kind::Own(i) = kind {
+                self.states[i].live = false;
+            }
+        } else {
+            ensure!(cell == before, "a failed fmi2FreeFMUstate changed *FMUstate");
+        }
+        Ok(())
+    }
+
+    fn serialize(&mut self, slot: u8, r: StateRef, buffer: Buffer) -> Outcome {
+        let p = self.resolve_state(slot, r);
+        let kind = self.kind(slot, p);
+        // The size comes from the FMU itself, as a master gets it.
+        let mut needed = 0usize;
+        if let Kind::Own(_) = kind {
+            if self.gate(slot, Api::FmuState).is_none() {
+                let allowed = Allowed::only(OK);
+                self.check(slot, "fmi2SerializedFMUstateSize", allowed, |c| unsafe { fmi2SerializedFMUstateSize(c, p, &mut needed) })?;
+            }
+        }
+        let size = match buffer {
+            Buffer::Exact => needed,
+            Buffer::Larger(k) => needed + k as usize,
+            Buffer::Smaller(k) => needed.saturating_sub(1 + k as usize % needed.max(1)),
+            Buffer::Null => needed,
+        };
+        let null = matches!(buffer, Buffer::Null);
+        let fits = !null && size >= needed && needed > 0;
+        let allowed = self.gate(slot, Api::FmuState).unwrap_or(Allowed::only(if matches!(kind, Kind::Own(_)) && fits { OK } else { ERROR }));
+        let mut buf = vec![0x55 as fmi2Byte; size.max(1)];
+        let status = self.check(slot, "fmi2SerializeFMUstate", allowed, |c| unsafe {
+            fmi2SerializeFMUstate(c, p, if null { ptr::null_mut() } else { buf.as_mut_ptr() }, size)
+        })?;
+        if status == OK {
+            let Kind::Own(i) = kind else { unreachable!() };
+            let bytes: Vec<u8> = buf[..needed].iter().map(|&b| b as u8).collect();
+            ensure!(buf[needed..size].iter().all(|&b| b == 0x55), "fmi2SerializeFMUstate wrote past the serialized size");
+            let header = self.genuine_header.get_or_insert_with(|| bytes[..MODEL_AT].to_vec()).clone();
+            let decoded = decode(&bytes, &header);
+            ensure!(decoded.is_some(), "the oracle cannot read a genuine serialized state");
+            let entry = &self.states[i].shadow;
+            let d = decoded.unwrap();
+            ensure!(
+                d.st == entry.st && d.time == entry.time && d.start == entry.start && d.stop == entry.stop && d.values == entry.values,
+                "the serialized state is not the state that was taken:\n{d:?}\n{entry:?}"
+            );
+            let shadow = entry.clone();
+            self.pool.push((bytes, shadow));
+        }
+        Ok(())
+    }
+
+    fn deserialize(&mut self, slot: u8, b: Bytes, target: Target) -> Outcome {
+        let pick = |k: u8| -> Option<(Vec<u8>, Shadow)> {
+            (!self.pool.is_empty()).then(|| self.pool[k as usize % self.pool.len()].clone())
+        };
+        let mut null_with = None;
+        let data: Vec<u8> = match b {
+            Bytes::Pool(k) => pick(k).map(|p| p.0).unwrap_or_default(),
+            Bytes::Truncated(k, n) => pick(k).map(|(mut v, _)| {
+                let keep = n as usize % v.len().max(1);
+                v.truncate(keep);
+                v
+            }).unwrap_or_default(),
+            Bytes::Extended(k, tail) => pick(k).map(|(mut v, _)| {
+                v.extend(tail);
+                v
+            }).unwrap_or_default(),
+            Bytes::Flipped(k, i, x) => pick(k).map(|(mut v, _)| {
+                let n = v.len();
+                v[i as usize % n] ^= x;
+                v
+            }).unwrap_or_default(),
+            Bytes::Forged(k, i, x) => pick(k).map(|(mut v, _)| {
+                v.truncate(v.len() - 8);
+                let n = v.len();
+                v[i as usize % n] = x;
+                with_checksum(v)
+            }).unwrap_or_default(),
+            Bytes::ForgedReal(k, field, x) => pick(k).map(|(mut v, _)| {
+                v.truncate(v.len() - 8);
+                let offsets = real_field_offsets();
+                let at = offsets[field as usize % offsets.len()];
+                v[at..at + 8].copy_from_slice(&x.to_le_bytes());
+                with_checksum(v)
+            }).unwrap_or_default(),
+            Bytes::Random(v) => v,
+            Bytes::NullWithSize(n) => {
+                null_with = Some(n);
+                Vec::new()
+            }
+        };
+        let decoded = match (&self.genuine_header, null_with) {
+            (Some(h), None) => decode(&data, h),
+            _ => None,
+        };
+        let mut cell: fmi2FMUstate = match target {
+            Target::Into(r) => self.resolve_state(slot, r),
+            _ => ptr::null_mut(),
+        };
+        let kind = self.kind(slot, cell);
+        let null_ptr = matches!(target, Target::NullPtr);
+        let ok = decoded.is_some() && !null_ptr && kind != Kind::Invalid;
+        let allowed = self.gate(slot, Api::FmuState).unwrap_or(Allowed::only(if ok { OK } else { ERROR }));
+        let (bytes_ptr, size) = match null_with {
+            Some(n) => (ptr::null(), n),
+            None => (data.as_ptr() as *const fmi2Byte, data.len()),
+        };
+        let before = cell;
+        let status = self.check(slot, "fmi2DeSerializeFMUstate", allowed, |c| unsafe {
+            fmi2DeSerializeFMUstate(c, bytes_ptr, size, if null_ptr { ptr::null_mut() } else { &mut cell })
+        })?;
+        if status == OK {
+            let shadow = decoded.unwrap();
+            match kind {
+                Kind::Own(i) => {
+                    ensure!(cell == before, "fmi2DeSerializeFMUstate into an existing state moved it");
+                    self.states[i].shadow = shadow;
+                }
+                _ => {
+                    ensure!(!cell.is_null(), "fmi2DeSerializeFMUstate returned OK and NULL");
+                    let id = self.id(slot);
+                    self.add_state(cell, id, shadow);
+                }
+            }
+        } else {
+            ensure!(cell == before, "a failed fmi2DeSerializeFMUstate changed *FMUstate");
+        }
+        Ok(())
+    }
+}
+
+static CATEGORIES_C: [&CStr; 6] = [c"logEvents", c"logStatusWarning", c"logStatusDiscard", c"logStatusError", c"logStatusFatal", c"logAll"];
+
+fn execute(ops: &[Op]) -> Outcome {
+    let mut h = Harness::new();
+    // Two instances from the start (slot 2 stays empty until instantiated: calls on it pass
+    // a NULL instance).
+    h.instantiate(0, Instantiation::Valid { logging_on: true })?;
+    h.instantiate(1, Instantiation::Valid { logging_on: false })?;
+    let result = ops.iter().enumerate().try_for_each(|(k, op)| {
+        h.run(op).map_err(|e| TestCaseError::fail(format!("operation {k} {op:?}: {e}")))
+    });
+    h.finish();
+    result
+}
+
+/// Silences the panic message of the panic hook (it is expected); every other panic still
+/// prints.
+fn quiet_provoked_panics() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let text = info.payload().downcast_ref::<&str>().copied().unwrap_or("");
+        if !text.contains("provoked by the panic-hook feature") {
+            default(info);
+        }
+    }));
+}
+
+#[test]
+fn arbitrary_call_sequences_never_crash_and_follow_the_standard() {
+    quiet_provoked_panics();
+    let cases = env_or("FUZZ_CASES", DEFAULT_CASES);
+    let max_ops = env_or("FUZZ_MAX_OPS", DEFAULT_MAX_OPS);
+    let seed: u64 = env_or("FUZZ_SEED", rand_seed());
+    let config = Config { cases, failure_persistence: None, max_shrink_iters: 20_000, ..Config::default() };
+    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &seed_bytes(seed));
+    let mut runner = TestRunner::new_with_rng(config, rng);
+    let started = std::time::Instant::now();
+    let calls_before = CALLS.load(Ordering::Relaxed);
+    let result = runner.run(&prop::collection::vec(op(), 1..max_ops), |ops| execute(&ops));
+    let calls = CALLS.load(Ordering::Relaxed) - calls_before;
+    println!(
+        "fuzz_call_sequences: seed {seed}, {cases} cases of up to {max_ops} operations, {calls} C calls in {:.1} s",
+        started.elapsed().as_secs_f64()
+    );
+    println!("{:<30} {:<20} {:>9} {:>9} {:>9} {:>9} {:>9}", "function", "state before", "OK", "Warning", "Discard", "Error", "Fatal");
+    for ((f, st), n) in REACHED.lock().unwrap().iter() {
+        println!("{f:<30} {st:<20} {:>9} {:>9} {:>9} {:>9} {:>9}", n[0], n[1], n[2], n[3], n[4]);
+    }
+    if let Err(e) = result {
+        panic!("seed {seed} (rerun with FUZZ_SEED={seed}): {e}");
+    }
+}
+
+fn rand_seed() -> u64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(1, |d| d.as_nanos() as u64)
+}
+
+fn seed_bytes(seed: u64) -> [u8; 32] {
+    let mut b = [0u8; 32];
+    for (k, chunk) in b.chunks_mut(8).enumerate() {
+        chunk.copy_from_slice(&(seed ^ (k as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)).to_le_bytes());
+    }
+    b
+}
+
+// ------------------------------------------------------------------------------------------
+// Directed cases: what the fuzzer found, kept as plain regression tests.
+// ------------------------------------------------------------------------------------------
+
+#[test]
+fn oracle_start_values_are_the_fmus() {
+    // Reading every settable Real in initialization mode compares it with the oracle's start
+    // value: the two implementations agree on where they start.
+    let mut h = Harness::new();
+    h.instantiate(0, Instantiation::Valid { logging_on: false }).unwrap();
+    h.enter_init(0).unwrap();
+    let all = (0..VARIABLES.len()).filter(|&i| settable(i) && is_real(i)).map(|i| VarRef::Any(i as u8)).collect();
+    h.get_real(0, all, Arrays::Normal).unwrap();
+    assert_eq!(h.shadow(0).unwrap().st, St::InitMode);
+    h.finish();
+}
+
+/// The minimal failing inputs the fuzzer found (see TESTING.md), replayed as they were shrunk.
+#[test]
+fn found_unvalidated_parameters_gave_inf_with_fmi2ok() {
+    // Caf = 0 set before initialization, a refused call puts the instance in the Error state,
+    // where getters are allowed: understeerGradient was inf with fmi2OK.
+    let caf = VARIABLES.iter().position(|v| v.name == "Caf").unwrap() as u8;
+    execute(&[Op::SetReal(0, vec![(VarRef::Any(caf), RealArg::Lit(0.0))], Arrays::Normal), Op::GetReal(0, vec![], Arrays::Normal), Op::GetAllReals(0)]).unwrap();
+    // The same in initialization mode with vxLow = 0 and vx = 0: ay, alphaFront, FyFront NaN.
+    let (vx_low, vx) = (VARIABLES.iter().position(|v| v.name == "vxLow").unwrap() as u8, 1u8);
+    execute(&[
+        Op::Setup(0, None, 0.0, Stop::Undefined),
+        Op::EnterInit(0),
+        Op::SetReal(0, vec![(VarRef::Any(vx_low), RealArg::Lit(0.0)), (VarRef::Any(vx), RealArg::Lit(0.0))], Arrays::Normal),
+        Op::GetAllReals(0),
+    ])
+    .unwrap();
+}
+
+#[test]
+fn found_a_huge_step_gave_nan_with_fmi2ok() {
+    execute(&[Op::Initialize(0), Op::DoStep(0, Current::Exact, StepSize::Lit(1e300), false), Op::GetAllReals(0)]).unwrap();
+    execute(&[Op::Initialize(0), Op::SetReal(0, vec![(VarRef::Any(1), RealArg::Lit(1e308))], Arrays::Normal), Op::GetAllReals(0), Op::DoStep(0, Current::Exact, StepSize::Lit(0.01), false)]).unwrap();
+}
+
+#[test]
+fn found_an_infinite_stop_time_made_unreadable_states() {
+    execute(&[Op::Setup(0, None, 0.0, Stop::Lit(f64::INFINITY)), Op::GetFmuState(0, Target::New), Op::Serialize(0, StateRef::Own(0), Buffer::Exact), Op::Deserialize(0, Bytes::Pool(0), Target::New)]).unwrap();
+}
+
+#[test]
+fn found_foreign_stale_and_counterfeit_fmu_states_were_used() {
+    execute(&[Op::GetFmuState(1, Target::New), Op::SetFmuState(0, StateRef::Foreign(0)), Op::FreeFmuState(0, Some(StateRef::Foreign(0)))]).unwrap();
+    // Freed, then passed again: refused without being read (valgrind and ASan runs check it).
+    execute(&[Op::GetFmuState(0, Target::New), Op::FreeFmuState(0, Some(StateRef::Own(0))), Op::SetFmuState(0, StateRef::Stale(0)), Op::FreeFmuState(0, Some(StateRef::Stale(0)))]).unwrap();
+    // Memory filled with the old "live" marker is not a state.
+    execute(&[Op::SetFmuState(0, StateRef::Garbage(2)), Op::GetFmuState(0, Target::Into(StateRef::Garbage(2)))]).unwrap();
+    // States left to fmi2FreeInstance, then the instance freed: its states are gone with it.
+    execute(&[Op::GetFmuState(0, Target::New), Op::Free(0), Op::Instantiate(0, Instantiation::Valid { logging_on: true }), Op::SetFmuState(0, StateRef::Stale(0))]).unwrap();
+}
