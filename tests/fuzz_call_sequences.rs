@@ -1580,21 +1580,28 @@ impl Harness {
         let status = self.check(slot, "fmi2GetFMUstate", allowed, |c| unsafe {
             fmi2GetFMUstate(c, if null_ptr { ptr::null_mut() } else { &mut cell })
         })?;
-        if status == OK {
-            let shadow = self.shadow(slot).unwrap().clone();
-            match kind {
-                Kind::Own(i) => {
-                    ensure!(cell == before, "fmi2GetFMUstate into an existing state moved it");
-                    self.states[i].shadow = shadow;
-                }
-                _ => {
-                    ensure!(!cell.is_null(), "fmi2GetFMUstate returned OK and NULL");
-                    let id = self.id(slot);
-                    self.add_state(cell, id, shadow);
-                }
+        let shadow = if status == OK { Some(self.shadow(slot).unwrap().clone()) } else { None };
+        self.record_state("fmi2GetFMUstate", slot, kind, cell, before, shadow)
+    }
+
+    /// Checks what fmi2GetFMUstate or fmi2DeSerializeFMUstate did to `*FMUstate` (`before` ->
+    /// `cell`) and records the state the FMU now holds; `shadow` is what it holds, None when
+    /// the call failed.
+    fn record_state(&mut self, what: &str, slot: u8, kind: Kind, cell: fmi2FMUstate, before: fmi2FMUstate, shadow: Option<Shadow>) -> Result<(), TestCaseError> {
+        let Some(shadow) = shadow else {
+            ensure!(cell == before, "a failed {what} changed *FMUstate");
+            return Ok(());
+        };
+        match kind {
+            Kind::Own(i) => {
+                ensure!(cell == before, "{what} into an existing state moved it");
+                self.states[i].shadow = shadow;
             }
-        } else {
-            ensure!(cell == before, "a failed fmi2GetFMUstate changed *FMUstate");
+            _ => {
+                ensure!(!cell.is_null(), "{what} returned OK and NULL");
+                let id = self.id(slot);
+                self.add_state(cell, id, shadow);
+            }
         }
         Ok(())
     }
@@ -1736,23 +1743,8 @@ impl Harness {
         let status = self.check(slot, "fmi2DeSerializeFMUstate", allowed, |c| unsafe {
             fmi2DeSerializeFMUstate(c, bytes_ptr, size, if null_ptr { ptr::null_mut() } else { &mut cell })
         })?;
-        if status == OK {
-            let shadow = decoded.unwrap();
-            match kind {
-                Kind::Own(i) => {
-                    ensure!(cell == before, "fmi2DeSerializeFMUstate into an existing state moved it");
-                    self.states[i].shadow = shadow;
-                }
-                _ => {
-                    ensure!(!cell.is_null(), "fmi2DeSerializeFMUstate returned OK and NULL");
-                    let id = self.id(slot);
-                    self.add_state(cell, id, shadow);
-                }
-            }
-        } else {
-            ensure!(cell == before, "a failed fmi2DeSerializeFMUstate changed *FMUstate");
-        }
-        Ok(())
+        let shadow = if status == OK { Some(decoded.unwrap()) } else { None };
+        self.record_state("fmi2DeSerializeFMUstate", slot, kind, cell, before, shadow)
     }
 }
 

@@ -88,7 +88,8 @@ fn fmu() -> Result<PathBuf> {
     write_if_changed(&root.join(format!("include/{MODEL_IDENTIFIER}.h")), &fmu_file("header")?)?;
     refresh_readme_table(&fmu_file("variables-markdown")?)?;
     let documentation = fmu_file("documentation")?;
-    let library = fs::read(root.join("target/release/liboscillatable_pack_chassis.so"))
+    let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| root.join("target"));
+    let library = fs::read(root.join(target).join("release/liboscillatable_pack_chassis.so"))
         .map_err(|e| format!("the release library is missing: {e}"))?;
 
     let path = root.join(format!("fmus/{MODEL_IDENTIFIER}.fmu"));
