@@ -12,13 +12,10 @@ use super::FmuModel;
 
 const MAGIC: &[u8; 8] = b"FMI2STAT";
 pub const FORMAT_VERSION: u16 = 1;
-/// Marks a live `Snapshot` in memory, to refuse a pointer that is not one of ours.
-const LIVE: u64 = 0x5354_4154_454f_4b21;
 
 /// Everything needed to put an instance back where it was.
 #[derive(Debug, Clone)]
 pub struct Snapshot<M> {
-    live: u64,
     pub phase: Phase,
     pub time: f64,
     pub start_time: f64,
@@ -60,17 +57,10 @@ impl<'a> Reader<'a> {
 
 impl<M: FmuModel> Snapshot<M> {
     pub fn new(phase: Phase, time: f64, start_time: f64, stop_time: Option<f64>, model: M) -> Self {
-        Snapshot { live: LIVE, phase, time, start_time, stop_time, model }
+        Snapshot { phase, time, start_time, stop_time, model }
     }
 
-    pub fn is_live(&self) -> bool {
-        self.live == LIVE
-    }
 
-    /// Marks the memory as no longer a snapshot before it is freed.
-    pub fn retire(&mut self) {
-        self.live = 0;
-    }
 
     pub fn serialize(&self) -> Vec<u8> {
         let mut out = Vec::with_capacity(256);
