@@ -838,6 +838,21 @@ struct Harness {
 
 type Outcome = Result<(), TestCaseError>;
 
+/// The value references of `vars`, resolved to table entries, and how the call passes its
+/// arrays: the count it claims and which arrays are NULL.
+fn lay_out(vars: &[VarRef], arrays: Arrays) -> (Vec<(u32, Option<usize>)>, Vec<u32>, usize, bool, bool) {
+    let resolved: Vec<(u32, Option<usize>)> = vars.iter().map(|r| r.resolve()).collect();
+    let vrs: Vec<u32> = resolved.iter().map(|x| x.0).collect();
+    let (n, null_vr, null_values) = match arrays {
+        Arrays::Normal => (vrs.len(), false, false),
+        Arrays::NullVr => (vrs.len(), true, false),
+        Arrays::NullValues => (vrs.len(), false, true),
+        Arrays::Empty => (0, true, true),
+        Arrays::Huge(n) => (n, true, true),
+    };
+    (resolved, vrs, n, null_vr, null_values)
+}
+
 macro_rules! ensure {
     ($cond:expr, $($fmt:tt)*) => {
         if !$cond {
@@ -1358,15 +1373,7 @@ impl Harness {
     }
 
     fn get_real(&mut self, slot: u8, vars: Vec<VarRef>, arrays: Arrays) -> Outcome {
-        let resolved: Vec<(u32, Option<usize>)> = vars.iter().map(|r| r.resolve()).collect();
-        let vrs: Vec<u32> = resolved.iter().map(|x| x.0).collect();
-        let (n, null_vr, null_values) = match arrays {
-            Arrays::Normal => (vrs.len(), false, false),
-            Arrays::NullVr => (vrs.len(), true, false),
-            Arrays::NullValues => (vrs.len(), false, true),
-            Arrays::Empty => (0, true, true),
-            Arrays::Huge(n) => (n, true, true),
-        };
+        let (resolved, vrs, n, null_vr, null_values) = lay_out(&vars, arrays);
         let resolved = &resolved[..n.min(resolved.len())];
         let mut allowed = Allowed::only(OK);
         if let Some(s) = self.shadow(slot) {
@@ -1415,15 +1422,7 @@ impl Harness {
     }
 
     fn get_boolean(&mut self, slot: u8, vars: Vec<VarRef>, arrays: Arrays) -> Outcome {
-        let resolved: Vec<(u32, Option<usize>)> = vars.iter().map(|r| r.resolve()).collect();
-        let vrs: Vec<u32> = resolved.iter().map(|x| x.0).collect();
-        let (n, null_vr, null_values) = match arrays {
-            Arrays::Normal => (vrs.len(), false, false),
-            Arrays::NullVr => (vrs.len(), true, false),
-            Arrays::NullValues => (vrs.len(), false, true),
-            Arrays::Empty => (0, true, true),
-            Arrays::Huge(n) => (n, true, true),
-        };
+        let (resolved, vrs, n, null_vr, null_values) = lay_out(&vars, arrays);
         let resolved = &resolved[..n.min(resolved.len())];
         let all_boolean = resolved.iter().all(|(_, i)| i.is_some_and(|i| !is_real(i)));
         let allowed = self.gate(slot, Api::Get).unwrap_or(Allowed::only(if (n > 0 && (null_vr || null_values)) || !all_boolean { ERROR } else { OK }));
