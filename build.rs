@@ -5,14 +5,14 @@ use std::{env, path::PathBuf};
 
 fn main() {
     let crate_dir = PathBuf::from(env::var("CARGO_MANIFEST_DIR").expect("set by cargo"));
-    let exports = crate_dir.join("src/fmi2/exports.rs");
+    let exports = crate_dir.join("fmi2-export/src/exports.rs");
     let config = cbindgen::Config::from_file(crate_dir.join("cbindgen.toml")).expect("cbindgen.toml is valid");
     let out = PathBuf::from(env::var("OUT_DIR").expect("set by cargo")).join("OscillatablePackChassis.h");
     cbindgen::Builder::new()
         .with_config(config)
         .with_src(&exports)
         .generate()
-        .expect("cbindgen reads src/fmi2/exports.rs")
+        .expect("cbindgen reads fmi2-export/src/exports.rs")
         .write_to_file(&out);
     // fmi-sys links a small C logger (callback_log) that would otherwise be exported from
     // the FMU next to the fmi2 functions: keep every symbol from static archives local.
@@ -21,6 +21,6 @@ fn main() {
     cc::Build::new().file(crate_dir.join("tests/support/capture_logger.c")).cargo_metadata(false).compile("fmu_test_logger");
     println!("cargo:rustc-link-search=native={}", env::var("OUT_DIR").expect("set by cargo"));
     println!("cargo:rerun-if-changed=tests/support/capture_logger.c");
-    println!("cargo:rerun-if-changed=src/fmi2/exports.rs");
+    println!("cargo:rerun-if-changed=fmi2-export/src/exports.rs");
     println!("cargo:rerun-if-changed=cbindgen.toml");
 }

@@ -2,7 +2,7 @@
 //! arbitrary order with arbitrary arguments, on three instance slots (two instantiated at the
 //! start, the third empty so that calls on it pass a NULL instance), and checks every
 //! returned status against a second implementation of the FMI 2.0 co-simulation state machine
-//! written here from the standard (section 4.2.4), not from `src/fmi2/instance.rs`.
+//! written here from the standard (section 4.2.4), not from `fmi2-export/src/instance.rs`.
 //!
 //! Properties checked after every call:
 //! - nothing panics across the boundary and nothing aborts (the test process survives);
@@ -34,7 +34,7 @@ use std::sync::Mutex;
 
 use common::{callbacks, guid, LogLine, DISCARD, ERROR, FATAL, OK};
 use fmi_sys::fmi2::*;
-use oscillatable_pack_chassis::fmi2::exports::*;
+use oscillatable_pack_chassis::exports::*;
 use oscillatable_pack_chassis::fmi2::{Causality, Type, Variability};
 use oscillatable_pack_chassis::variables::VARIABLES;
 use proptest::prelude::*;
@@ -710,7 +710,7 @@ fn op() -> impl Strategy<Value = Op> {
 }
 
 // ------------------------------------------------------------------------------------------
-// The serialized-state layout as src/fmi2/state.rs documents it, decoded independently, so
+// The serialized-state layout as fmi2-export/src/state.rs documents it, decoded independently, so
 // the oracle knows whether bytes (forged ones included) describe a valid state.
 // ------------------------------------------------------------------------------------------
 

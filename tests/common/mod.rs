@@ -8,7 +8,7 @@ use std::ptr;
 use std::sync::Mutex;
 
 use fmi_sys::fmi2::*;
-pub use oscillatable_pack_chassis::fmi2::exports::*;
+pub use oscillatable_pack_chassis::exports::*;
 use oscillatable_pack_chassis::fmi2::FmuModel;
 use oscillatable_pack_chassis::variables::VARIABLES;
 use oscillatable_pack_chassis::ExportedModel;

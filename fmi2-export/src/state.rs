@@ -7,8 +7,8 @@
 //! The GUID hash refuses a state of another model or another version of this one; the
 //! checksum refuses truncated or corrupted bytes before any of them is trusted.
 
-use super::instance::Phase;
-use super::FmuModel;
+use crate::instance::Phase;
+use crate::FmuModel;
 
 const MAGIC: &[u8; 8] = b"FMI2STAT";
 pub const FORMAT_VERSION: u16 = 1;

@@ -4,16 +4,16 @@
 //! types of the official headers, and again by a test that compiles the cbindgen header of
 //! this file together with `fmi2Functions.h`.
 //!
-//! The exported model is `crate::ExportedModel`: another crate reuses this file for its own
-//! FMU by defining that alias and including the module.
+//! This file is compiled as a module of each FMU crate (see the `fmi2_export` crate docs), for
+//! that crate's `crate::ExportedModel`.
 #![allow(non_snake_case)]
 
 use std::ffi::c_char;
 
 use fmi_sys::fmi2::*;
 
-use super::guard;
-use super::instance::Func;
+use fmi2_export::guard;
+use fmi2_export::instance::Func;
 
 type M = crate::ExportedModel;
 

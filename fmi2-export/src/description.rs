@@ -2,8 +2,8 @@
 
 use serde::Serialize;
 
-use super::logger::CATEGORIES;
-use super::{Causality, FmuModel, Type, Value, Variability};
+use crate::logger::CATEGORIES;
+use crate::{Causality, FmuModel, Type, Value, Variability};
 
 #[derive(Serialize)]
 #[serde(rename = "fmiModelDescription")]
@@ -390,7 +390,7 @@ pub fn model_description<M: FmuModel>() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmi2::{DefaultExperiment, Notice, Unit, Variable};
+    use crate::{DefaultExperiment, Notice, Unit, Variable};
 
     /// A one-parameter model whose start value and unit are type parameters, to see what the
     /// GUID reacts to.

@@ -8,10 +8,10 @@ use std::ptr;
 
 use fmi_sys::fmi2::*;
 
-use super::instance::{Func, Instance, LogSink, LogStatus, Status};
-use super::logger::Category;
-use super::state::Snapshot;
-use super::{FmuModel, Type, Value};
+use crate::instance::{Func, Instance, LogSink, LogStatus, Status};
+use crate::logger::Category;
+use crate::state::Snapshot;
+use crate::{FmuModel, Type, Value};
 
 /// The importer's logger and its environment, copied at instantiation because the
 /// standard does not promise that the callback struct outlives the call.

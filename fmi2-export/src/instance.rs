@@ -3,9 +3,9 @@
 
 use std::collections::HashMap;
 
-use super::logger::{escape_percent, Category, LogFilter};
-use super::state::Snapshot;
-use super::{Causality, FmuModel, Notice, Type, Value, Variability, Variable};
+use crate::logger::{escape_percent, Category, LogFilter};
+use crate::state::Snapshot;
+use crate::{Causality, FmuModel, Notice, Type, Value, Variability, Variable};
 
 /// Where the instance is in the FMI 2.0 co-simulation state machine.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,9 +1,20 @@
-//! A generic FMI 2.0 Co-Simulation boundary. Any model that implements [`FmuModel`] gets the
-//! C API (through [`export_fmi2!`](crate::export_fmi2)), the state machine, logging, FMU
-//! states and a modelDescription.xml generated from its variable table.
+//! A generic FMI 2.0 boundary. Any model that implements [`FmuModel`] gets the C API, the
+//! state machine, logging, FMU states and a modelDescription.xml generated from its variable
+//! table.
+//!
+//! The C API is `src/exports.rs`. It is not a module of this crate: an FMU crate compiles it
+//! as a module of its own, after defining `pub type ExportedModel` at its root:
+//!
+//! ```ignore
+//! pub type ExportedModel = MyModel;
+//! #[path = "../../fmi2-export/src/exports.rs"]
+//! pub mod exports;
+//! ```
+//!
+//! so that every FMU built on this layer exports exactly the same 34 functions, each one line
+//! into [`guard`].
 
 pub mod description;
-pub mod exports;
 pub mod guard;
 pub mod instance;
 pub mod logger;
