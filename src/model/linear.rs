@@ -36,6 +36,53 @@ pub fn mass_matrix(p: &Params) -> Matrix4<f64> {
     )
 }
 
+/// The slip speed u = max(vx, vxLow) and du/dvx. At vx = vxLow the derivative from above is
+/// taken (1): the regularisation is inactive from there on.
+fn slip_speed_and_slope(p: &Params, vx: f64) -> (f64, f64) {
+    if vx >= p.vx_low {
+        (vx, 1.0)
+    } else {
+        (p.vx_low, 0.0)
+    }
+}
+
+/// Q = tyre / u + gyro vx + mount and R = steer vx / u of model-spec section 3, split by how
+/// each part depends on the speed, so that Q, R and their derivatives in vx are one formula.
+struct SpeedTerms {
+    tyre: Matrix4<f64>,
+    gyro: Matrix4<f64>,
+    mount: Matrix4<f64>,
+    steer: Vector4<f64>,
+}
+
+fn speed_terms(p: &Params) -> SpeedTerms {
+    let e = p.e1 + p.e2;
+    let (caf, car, a, b) = (p.caf, p.car, p.a, p.b);
+    let yaw_cross = -(a * caf - b * car);
+    #[rustfmt::skip]
+    let tyre = Matrix4::new(
+        -(caf + car), yaw_cross, 0.0, 0.0,
+        yaw_cross, -(a * a * caf + b * b * car), 0.0, 0.0,
+        0.0, 0.0, 0.0, 0.0,
+        0.0, 0.0, 0.0, 0.0,
+    );
+    #[rustfmt::skip]
+    let gyro = Matrix4::new(
+        0.0, -p.m, 0.0, 0.0,
+        0.0, -p.mb * e, 0.0, 0.0,
+        0.0, -p.mb * p.e2, 0.0, 0.0,
+        0.0, 0.0, 0.0, 0.0,
+    );
+    #[rustfmt::skip]
+    let mount = Matrix4::new(
+        0.0, 0.0, 0.0, 0.0,
+        0.0, 0.0, 0.0, 0.0,
+        0.0, 0.0, -p.cb, -p.kb,
+        0.0, 0.0, 1.0, 0.0,
+    );
+    SpeedTerms { tyre, gyro, mount, steer: Vector4::new(caf, a * caf, 0.0, 0.0) }
+}
+
 /// Q and R of model-spec section 3 at speed `vx`.
 ///
 /// Below `vx_low` the tyre terms use `slip_speed` in the denominator and the steering enters
@@ -43,28 +90,21 @@ pub fn mass_matrix(p: &Params) -> Matrix4<f64> {
 /// motion towards the kinematic single-track solution r = vx delta / l, which vanishes at
 /// standstill, so a standing car with steered wheels neither yaws nor slides.
 fn stiffness_and_input(p: &Params, vx: f64) -> (Matrix4<f64>, Vector4<f64>) {
+    let t = speed_terms(p);
     let u = slip_speed(p, vx);
-    let e = p.e1 + p.e2;
-    let (caf, car, a, b) = (p.caf, p.car, p.a, p.b);
-    let q = Matrix4::new(
-        -(caf + car) / u, -(a * caf - b * car) / u - p.m * vx, 0.0, 0.0, //
-        -(a * caf - b * car) / u, -(a * a * caf + b * b * car) / u - p.mb * e * vx, 0.0, 0.0, //
-        0.0, -p.mb * p.e2 * vx, -p.cb, -p.kb, //
-        0.0, 0.0, 1.0, 0.0,
-    );
-    let steer_scale = vx / u;
-    let r = Vector4::new(caf * steer_scale, a * caf * steer_scale, 0.0, 0.0);
-    (q, r)
+    (t.tyre / u + t.gyro * vx + t.mount, t.steer * (vx / u))
 }
 
-/// A and B at speed `vx`, or `None` when P is not positive definite (parameters that
-/// `Params::validate` refuses).
-///
-/// The fixed chassis keeps the 4-vector state with zero pack rows, so both chassis share one
-/// stepping code path and the pack outputs are exactly zero when locked.
-pub fn continuous_system(p: &Params, vx: f64) -> Option<ContinuousSystem> {
+/// dQ/dvx and dR/dvx.
+fn stiffness_and_input_speed_slope(p: &Params, vx: f64) -> (Matrix4<f64>, Vector4<f64>) {
+    let t = speed_terms(p);
+    let (u, du) = slip_speed_and_slope(p, vx);
+    (-t.tyre * (du / (u * u)) + t.gyro, t.steer * (1.0 / u - vx * du / (u * u)))
+}
+
+/// Solves P [A B] = [Q R]; the fixed chassis keeps the 4-vector state with zero pack rows.
+fn solve(p: &Params, q: &Matrix4<f64>, r: &Vector4<f64>) -> Option<ContinuousSystem> {
     let pm = mass_matrix(p);
-    let (q, r) = stiffness_and_input(p, vx);
     if p.pack_locked {
         let p2: Matrix2<f64> = pm.fixed_view::<2, 2>(0, 0).into();
         let q2: Matrix2<f64> = q.fixed_view::<2, 2>(0, 0).into();
@@ -77,8 +117,25 @@ pub fn continuous_system(p: &Params, vx: f64) -> Option<ContinuousSystem> {
         Some(ContinuousSystem { a, b })
     } else {
         let chol = pm.cholesky()?;
-        Some(ContinuousSystem { a: chol.solve(&q), b: chol.solve(&r) })
+        Some(ContinuousSystem { a: chol.solve(q), b: chol.solve(r) })
     }
+}
+
+/// A and B at speed `vx`, or `None` when P is not positive definite (parameters that
+/// `Params::validate` refuses).
+///
+/// The fixed chassis keeps the 4-vector state with zero pack rows, so both chassis share one
+/// stepping code path and the pack outputs are exactly zero when locked.
+pub fn continuous_system(p: &Params, vx: f64) -> Option<ContinuousSystem> {
+    let (q, r) = stiffness_and_input(p, vx);
+    solve(p, &q, &r)
+}
+
+/// dA/dvx and dB/dvx at speed `vx` (P does not depend on the speed), for exact partial
+/// derivatives with respect to the speed input. At vx = vxLow it is the derivative from above.
+pub fn continuous_system_speed_slope(p: &Params, vx: f64) -> Option<ContinuousSystem> {
+    let (q, r) = stiffness_and_input_speed_slope(p, vx);
+    solve(p, &q, &r)
 }
 
 #[cfg(test)]
@@ -151,5 +208,20 @@ mod tests {
         let still = continuous_system(&p, 0.0).unwrap();
         assert_eq!(still.b, Vector4::zeros());
         assert!(still.a.iter().all(|v| v.is_finite()));
+    }
+
+    #[test]
+    fn speed_slope_is_the_derivative_of_the_system() {
+        for p in [Params::default(), offset_vehicle(), Params { pack_locked: true, ..Params::default() }] {
+            for vx in [0.2, 3.0, 27.8, 60.0] {
+                let h = 1e-5 * vx;
+                let (up, down) = (continuous_system(&p, vx + h).unwrap(), continuous_system(&p, vx - h).unwrap());
+                let slope = continuous_system_speed_slope(&p, vx).unwrap();
+                let da = (up.a - down.a) / (2.0 * h);
+                let db = (up.b - down.b) / (2.0 * h);
+                assert!((slope.a - da).amax() < 1e-6 * da.amax().max(1.0), "vx {vx}: {} vs {da}", slope.a);
+                assert!((slope.b - db).amax() < 1e-6 * db.amax().max(1.0), "vx {vx}: {} vs {db}", slope.b);
+            }
+        }
     }
 }

@@ -1,12 +1,14 @@
 //! The oscillatable-pack chassis as a dynamical system. Nothing here knows about FMI.
 
+pub mod jacobian;
 pub mod linear;
 pub mod params;
 pub mod step;
 
 use nalgebra::SVector;
 
-pub use linear::{continuous_system, mass_matrix, ContinuousSystem};
+pub use jacobian::Gradient;
+pub use linear::{continuous_system, continuous_system_speed_slope, mass_matrix, ContinuousSystem};
 pub use params::Params;
 pub use step::DiscreteSystem;
 
