@@ -59,7 +59,27 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byt
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte *serializedState, size_t size, fmi2FMUstate *FMUstate);
 
-fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference *_vUnknown_ref, size_t _nUnknown, const fmi2ValueReference *_vKnown_ref, size_t _nKnown, const fmi2Real *_dvKnown, fmi2Real *_dvUnknown);
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference *vUnknown_ref, size_t nUnknown, const fmi2ValueReference *vKnown_ref, size_t nKnown, const fmi2Real *dvKnown, fmi2Real *dvUnknown);
+
+fmi2Status fmi2EnterEventMode(fmi2Component c);
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *fmi2eventInfo);
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c);
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean _noSetFMUStatePriorToCurrentPoint, fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation);
+
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time);
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real *x, size_t nx);
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real *derivatives, size_t nx);
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real *eventIndicators, size_t ni);
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real *x, size_t nx);
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real *x_nominal, size_t nx);
 
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference *_vr, size_t _nvr, const fmi2Integer *_order, const fmi2Real *_value);
 

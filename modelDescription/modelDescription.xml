@@ -1,6 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="OscillatablePackChassis" guid="{356d3a9b-788f-f6cf-c319-edcee37fafe1}" description="Linear single-track chassis of an electric vehicle whose battery pack swings in yaw on a vertical bearing held by two spring-dampers (Tian, Hu, Gao, Ding, Chen); packLocked gives the conventional chassis" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
-  <CoSimulation modelIdentifier="OscillatablePackChassis" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+<fmiModelDescription fmiVersion="2.0" modelName="OscillatablePackChassis" guid="{db10ea7a-1687-281f-f88c-a20b9a90a7eb}" description="Linear single-track chassis of an electric vehicle whose battery pack swings in yaw on a vertical bearing held by two spring-dampers (Tian, Hu, Gao, Ding, Chen); packLocked gives the conventional chassis" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="OscillatablePackChassis" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
+  <CoSimulation modelIdentifier="OscillatablePackChassis" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1">
       <BaseUnit/>
@@ -12,6 +13,10 @@
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
       <DisplayUnit name="deg/s" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+      <DisplayUnit name="deg/s2" factor="57.29577951308232"/>
     </Unit>
     <Unit name="m/s">
       <BaseUnit m="1" s="-1"/>
@@ -185,23 +190,41 @@
     <ScalarVariable name="understeerGradient" valueReference="205" description="Understeer gradient m/l^2 (b/Caf - a/Car); steady yaw gain vx / (l (1 + K vx^2))" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="s2/m2"/>
     </ScalarVariable>
+    <ScalarVariable name="der(vy)" valueReference="50" description="Time derivative of vy (Model Exchange state derivative)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="7"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(yawRate)" valueReference="51" description="Yaw acceleration of the body (Model Exchange state derivative)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" displayUnit="deg/s2" derivative="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(packRate)" valueReference="52" description="Yaw acceleration of the pack relative to the body (Model Exchange state derivative)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" displayUnit="deg/s2" derivative="8"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(packAngle)" valueReference="53" description="Time derivative of packAngle, equal to packRate (Model Exchange state derivative)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s" displayUnit="deg/s" derivative="4"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="3" dependencies=""/>
-      <Unknown index="4" dependencies=""/>
-      <Unknown index="5" dependencies="2"/>
-      <Unknown index="6" dependencies="1 2"/>
-      <Unknown index="7" dependencies=""/>
-      <Unknown index="8" dependencies=""/>
-      <Unknown index="9" dependencies=""/>
-      <Unknown index="10" dependencies="1 2"/>
-      <Unknown index="11" dependencies="2"/>
-      <Unknown index="12" dependencies="1 2"/>
-      <Unknown index="13" dependencies="2"/>
-      <Unknown index="14" dependencies=""/>
-      <Unknown index="15" dependencies=""/>
+      <Unknown index="3" dependencies="3"/>
+      <Unknown index="4" dependencies="4"/>
+      <Unknown index="5" dependencies="2 7"/>
+      <Unknown index="6" dependencies="1 2 3 4 7 8"/>
+      <Unknown index="7" dependencies="7"/>
+      <Unknown index="8" dependencies="8"/>
+      <Unknown index="9" dependencies="4 8"/>
+      <Unknown index="10" dependencies="1 2 3 7"/>
+      <Unknown index="11" dependencies="2 3 7"/>
+      <Unknown index="12" dependencies="1 2 3 7"/>
+      <Unknown index="13" dependencies="2 3 7"/>
+      <Unknown index="14" dependencies="4"/>
+      <Unknown index="15" dependencies="1 2 3 4 7 8"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="39" dependencies="1 2 3 4 7 8"/>
+      <Unknown index="40" dependencies="1 2 3 4 7 8"/>
+      <Unknown index="41" dependencies="1 2 3 4 7 8"/>
+      <Unknown index="42" dependencies="8"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="3" dependencies=""/>
       <Unknown index="4" dependencies=""/>
@@ -209,19 +232,23 @@
       <Unknown index="6" dependencies="1 2 16 17 18 19 20 21 22 23 24 25 27 28 30 31"/>
       <Unknown index="7" dependencies=""/>
       <Unknown index="8" dependencies=""/>
-      <Unknown index="9" dependencies=""/>
+      <Unknown index="9" dependencies="24 25 30"/>
       <Unknown index="10" dependencies="1 2 20 31"/>
       <Unknown index="11" dependencies="2 21 31"/>
       <Unknown index="12" dependencies="1 2 20 22 31"/>
       <Unknown index="13" dependencies="2 21 23 31"/>
-      <Unknown index="14" dependencies=""/>
-      <Unknown index="15" dependencies=""/>
+      <Unknown index="14" dependencies="29 30"/>
+      <Unknown index="15" dependencies="1 2 16 17 18 19 20 21 22 23 24 25 27 28 30 31 32"/>
       <Unknown index="33" dependencies="20 21"/>
       <Unknown index="34" dependencies="24 26"/>
       <Unknown index="35" dependencies="25 26"/>
       <Unknown index="36" dependencies="19 24 25"/>
       <Unknown index="37" dependencies="19 24"/>
       <Unknown index="38" dependencies="16 20 21 22 23"/>
+      <Unknown index="39" dependencies="1 2 16 17 18 19 20 21 22 23 24 25 27 28 30 31"/>
+      <Unknown index="40" dependencies="1 2 16 17 18 19 20 21 22 23 24 25 27 28 30 31"/>
+      <Unknown index="41" dependencies="1 2 16 17 18 19 20 21 22 23 24 25 27 28 30 31"/>
+      <Unknown index="42" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -5,8 +5,9 @@
 use std::sync::OnceLock;
 
 use crate::fmi2::{description, Causality, DefaultExperiment, FmuModel, Notice, Unit, Value, Variable};
-use crate::model::{Chassis, Inputs, Params, State};
-use crate::variables::{Quantity, UNITS, VARIABLES};
+use crate::model::linear::{PSIB, R, RB, VY};
+use crate::model::{Chassis, Gradient, Inputs, Params, State};
+use crate::variables::{Quantity, STATES, UNITS, VARIABLES};
 
 /// How long a value must stay back within its limit before an excursion counts as over [s of
 /// simulated time]: a value chattering around the limit is one excursion, not one per step.
@@ -25,6 +26,17 @@ struct Excursion {
 }
 
 impl Excursion {
+    /// Model Exchange: whether `update` at `t` would change the flag or give a notice, so
+    /// that the boundary raises a step event for it.
+    fn pending(&self, t: f64, beyond: bool) -> bool {
+        beyond != self.active
+            || match (self.reported, beyond, self.within_since) {
+                (true, false, None) => true,
+                (true, false, Some(since)) => t - since >= QUIET_TIME,
+                _ => false,
+            }
+    }
+
     /// After reading a serialized state, which keeps only the flag.
     fn from_flag(active: bool) -> Self {
         Excursion { active, reported: active, within_since: None }
@@ -118,6 +130,69 @@ impl ChassisFmu {
         }
     }
 
+    fn beyond_stroke(&self) -> bool {
+        let p = self.chassis.params();
+        !p.pack_locked && self.chassis.pack_angle().abs() > p.pack_stroke_max
+    }
+
+    /// Updates both validity monitors at time `t`, where the lateral acceleration is `ay`.
+    fn monitor(&mut self, t: f64, ay: f64, notify: &mut dyn FnMut(Notice)) {
+        let beyond_stroke = self.beyond_stroke();
+        // A reference, not a copy: copying the whole parameter set was a memcpy on every step.
+        let p = self.chassis.params();
+        let psi = self.chassis.pack_angle();
+        let stroke_notice = self.stroke.update(
+            t,
+            beyond_stroke,
+            || {
+                format!(
+                    "t = {t:.6} s: packAngle = {:.3} deg is beyond the stroke packStrokeMax = {:.3} deg; the pack would hit its cavity (the linear model goes on)",
+                    psi * RAD_TO_DEG,
+                    p.pack_stroke_max * RAD_TO_DEG
+                )
+            },
+            |since| format!("t = {t:.6} s: packAngle has been back within the stroke since t = {since:.6} s"),
+        );
+        let range_notice = self.linear_range.update(
+            t,
+            ay.abs() > p.ay_linear_max,
+            || {
+                format!(
+                    "t = {t:.6} s: |ay| = {:.3} m/s2 exceeds ayLinearMax = {:.3} m/s2; linear tyres overestimate the grip from here on",
+                    ay.abs(),
+                    p.ay_linear_max
+                )
+            },
+            |since| format!("t = {t:.6} s: |ay| has been back within the linear tyre range since t = {since:.6} s"),
+        );
+        stroke_notice.into_iter().chain(range_notice).for_each(notify);
+    }
+
+    /// The partial derivatives of an output or a state derivative.
+    fn gradient(&mut self, q: Quantity) -> Result<Gradient, String> {
+        let (c, i) = (&mut self.chassis, self.inputs);
+        let (caf, car) = (c.params().caf, c.params().car);
+        let of_derivative = |c: &mut Chassis, k| c.derivative_gradient(k, i).map_err(|e| e.to_string());
+        Ok(match q {
+            Quantity::Vy => Gradient::of_state(VY),
+            Quantity::YawRate => Gradient::of_state(R),
+            Quantity::PackRate => Gradient::of_state(RB),
+            Quantity::PackAngle => Gradient::of_state(PSIB),
+            Quantity::Sideslip => c.sideslip_gradient(i),
+            Quantity::Ay => c.lateral_acceleration_gradient(i).map_err(|e| e.to_string())?,
+            Quantity::PackMoment => c.pack_moment_gradient(),
+            Quantity::AlphaFront => c.front_slip_gradient(i),
+            Quantity::AlphaRear => c.rear_slip_gradient(i),
+            Quantity::FyFront => c.front_slip_gradient(i) * -caf,
+            Quantity::FyRear => c.rear_slip_gradient(i) * -car,
+            Quantity::DerVy => of_derivative(c, VY)?,
+            Quantity::DerYawRate => of_derivative(c, R)?,
+            Quantity::DerPackRate => of_derivative(c, RB)?,
+            Quantity::DerPackAngle => of_derivative(c, PSIB)?,
+            other => return Err(format!("{other:?} has no partial derivatives")),
+        })
+    }
+
     #[cfg(feature = "panic-hook")]
     fn provoked_panic(&self, delta: f64) {
         // Test-only: a magic steer angle panics inside the model, so the tests can prove
@@ -189,6 +264,10 @@ impl FmuModel for ChassisFmu {
             Quantity::PackDampingRatio => p.pack_damping_ratio(),
             Quantity::PackNaturalFrequency => p.pack_natural_frequency(),
             Quantity::UndersteerGradient => p.understeer_gradient(),
+            Quantity::DerVy => c.derivatives(i).map_err(|e| e.to_string())?[VY],
+            Quantity::DerYawRate => c.derivatives(i).map_err(|e| e.to_string())?[R],
+            Quantity::DerPackRate => c.derivatives(i).map_err(|e| e.to_string())?[RB],
+            Quantity::DerPackAngle => c.derivatives(i).map_err(|e| e.to_string())?[PSIB],
             settable => unreachable!("{settable:?} was answered by settable_value"),
         };
         // Parameters not yet validated (initialization mode), extreme inputs or a quantity
@@ -255,37 +334,55 @@ impl FmuModel for ChassisFmu {
                 self.inputs.delta, self.inputs.vx
             ));
         }
-        let t = time + h;
-        // A reference, not a copy: copying the whole parameter set was a memcpy on every step.
-        let p = self.chassis.params();
-        let psi = self.chassis.pack_angle();
-        let beyond_stroke = !p.pack_locked && psi.abs() > p.pack_stroke_max;
-        let stroke_notice = self.stroke.update(
-            t,
-            beyond_stroke,
-            || {
-                format!(
-                    "t = {t:.6} s: packAngle = {:.3} deg is beyond the stroke packStrokeMax = {:.3} deg; the pack would hit its cavity (the linear model goes on)",
-                    psi * RAD_TO_DEG,
-                    p.pack_stroke_max * RAD_TO_DEG
-                )
-            },
-            |since| format!("t = {t:.6} s: packAngle has been back within the stroke since t = {since:.6} s"),
-        );
-        let range_notice = self.linear_range.update(
-            t,
-            ay.abs() > p.ay_linear_max,
-            || {
-                format!(
-                    "t = {t:.6} s: |ay| = {:.3} m/s2 exceeds ayLinearMax = {:.3} m/s2; linear tyres overestimate the grip from here on",
-                    ay.abs(),
-                    p.ay_linear_max
-                )
-            },
-            |since| format!("t = {t:.6} s: |ay| has been back within the linear tyre range since t = {since:.6} s"),
-        );
-        stroke_notice.into_iter().chain(range_notice).for_each(notify);
+        self.monitor(time + h, ay, notify);
         Ok(())
+    }
+
+    const STATES: &'static [(&'static str, &'static str)] = &STATES;
+
+    fn continuous_states(&self, x: &mut [f64]) {
+        x.copy_from_slice(self.chassis.state().as_slice());
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
+        self.chassis.set_state(State::from_column_slice(x));
+        Ok(())
+    }
+
+    fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), String> {
+        let d = self.chassis.derivatives(self.inputs).map_err(|e| e.to_string())?;
+        dx.copy_from_slice(d.as_slice());
+        Ok(())
+    }
+
+    fn discrete_update_pending(&mut self, time: f64) -> bool {
+        let Ok(ay) = self.chassis.lateral_acceleration(self.inputs) else { return false };
+        let beyond_range = ay.abs() > self.chassis.params().ay_linear_max;
+        self.stroke.pending(time, self.beyond_stroke()) || self.linear_range.pending(time, beyond_range)
+    }
+
+    fn update_discrete(&mut self, time: f64, notify: &mut dyn FnMut(Notice)) {
+        if let Ok(ay) = self.chassis.lateral_acceleration(self.inputs) {
+            self.monitor(time, ay, notify);
+        }
+    }
+
+    const PROVIDES_DIRECTIONAL_DERIVATIVE: bool = true;
+
+    fn directional_derivative(&mut self, unknown: Quantity, knowns: &[Quantity], seed: &[f64]) -> Result<f64, String> {
+        let g = self.gradient(unknown)?;
+        knowns.iter().zip(seed).try_fold(0.0, |sum, (k, s)| {
+            let partial = match k {
+                Quantity::Delta => g.delta,
+                Quantity::Vx => g.vx,
+                Quantity::Vy => g.x[VY],
+                Quantity::YawRate => g.x[R],
+                Quantity::PackRate => g.x[RB],
+                Quantity::PackAngle => g.x[PSIB],
+                other => return Err(format!("{other:?} is not a known of this model")),
+            };
+            Ok(sum + partial * s)
+        })
     }
 
     fn serialize(&self, out: &mut Vec<u8>) {

@@ -15,6 +15,7 @@ fn causality(c: Causality) -> &'static str {
         Causality::Output => "output",
         Causality::Parameter => "parameter",
         Causality::CalculatedParameter => "calculated parameter",
+        Causality::Local => "local (state derivative)",
     }
 }
 
@@ -157,8 +158,14 @@ ends, or when a tunable parameter is set.</li>
 {rows}</table>
 
 <h2>Capabilities</h2>
-<p>Variable communication step size; FMU state get, set and serialize (versioned, checked
-format); any number of independent instances in one process, on any threads; fmi2Reset. Log
+<p>Co-Simulation and Model Exchange in one FMU. Co-Simulation: variable communication step
+size, exact steps. Model Exchange: four continuous states (vy, yawRate, packRate, packAngle,
+with derivatives der(...)), no event indicators and no time events; a validity flag that changes
+raises a step event from fmi2CompletedIntegratorStep. Directional derivatives are exact, from the
+model's matrices: unknowns are the Real outputs and the state derivatives, knowns the inputs (and
+the states in Model Exchange); with respect to vx at exactly vx = vxLow the derivative from above.
+FMU state get, set and serialize (versioned, checked format); any number of independent
+instances in one process, on any threads; fmi2Reset. Log
 categories: logEvents, logStatusWarning, logStatusDiscard, logStatusError, logStatusFatal,
 logAll. Errors are always logged.</p>
 </body>

@@ -51,9 +51,14 @@ pub enum Quantity {
     PackDampingRatio,
     PackNaturalFrequency,
     UndersteerGradient,
+    // State derivatives (Model Exchange)
+    DerVy,
+    DerYawRate,
+    DerPackRate,
+    DerPackAngle,
 }
 
-use Causality::{CalculatedParameter as Calc, Input, Output, Parameter};
+use Causality::{CalculatedParameter as Calc, Input, Local, Output, Parameter};
 use Quantity as Q;
 use Variability::{Continuous, Discrete, Fixed, Tunable};
 
@@ -93,31 +98,43 @@ const fn at_least(mut v: Variable<Quantity>, min: f64) -> Variable<Quantity> {
 const DEG: Option<&str> = Some("deg");
 const DEG_S: Option<&str> = Some("deg/s");
 
-/// What the axle slip angles and forces are computed from, besides the state.
-const FRONT_SLIP: &[&str] = &["delta", "vx", "a", "vxLow"];
-const REAR_SLIP: &[&str] = &["vx", "b", "vxLow"];
-const FRONT_FORCE: &[&str] = &["delta", "vx", "a", "Caf", "vxLow"];
-const REAR_FORCE: &[&str] = &["vx", "b", "Car", "vxLow"];
-/// Everything dvy/dt is computed from: the whole model.
-const WHOLE_MODEL: &[&str] =
-    &["delta", "vx", "m", "mb", "Iz", "Izb", "a", "b", "Caf", "Car", "Kb", "Cb", "e1", "e2", "packLocked", "vxLow"];
+/// The continuous states (Model Exchange), in the order of the model's state vector
+/// x = [vy, r, r_b, psi_b], each with its derivative variable.
+pub const STATES: [(&str, &str); 4] =
+    [("vy", "der(vy)"), ("yawRate", "der(yawRate)"), ("packRate", "der(packRate)"), ("packAngle", "der(packAngle)")];
 
-pub static VARIABLES: [Variable<Quantity>; 38] = [
+/// What the axle slip angles and forces are computed from.
+const FRONT_SLIP: &[&str] = &["vy", "yawRate", "delta", "vx", "a", "vxLow"];
+const REAR_SLIP: &[&str] = &["vy", "yawRate", "vx", "b", "vxLow"];
+const FRONT_FORCE: &[&str] = &["vy", "yawRate", "delta", "vx", "a", "Caf", "vxLow"];
+const REAR_FORCE: &[&str] = &["vy", "yawRate", "vx", "b", "Car", "vxLow"];
+/// Everything dvy/dt, dr/dt and dr_b/dt are computed from: the whole model.
+const WHOLE_MODEL: &[&str] = &[
+    "vy", "yawRate", "packRate", "packAngle", "delta", "vx", "m", "mb", "Iz", "Izb", "a", "b", "Caf", "Car", "Kb", "Cb",
+    "e1", "e2", "packLocked", "vxLow",
+];
+/// ay and what makes it too large.
+const LINEAR_RANGE: &[&str] = &[
+    "vy", "yawRate", "packRate", "packAngle", "delta", "vx", "m", "mb", "Iz", "Izb", "a", "b", "Caf", "Car", "Kb", "Cb",
+    "e1", "e2", "packLocked", "vxLow", "ayLinearMax",
+];
+
+pub static VARIABLES: [Variable<Quantity>; 42] = [
     real(1, "delta", "rad", DEG, Input, Continuous, Q::Delta, &[], "Front wheel steer angle, positive to the left"),
     at_least(real(2, "vx", "m/s", Some("km/h"), Input, Continuous, Q::Vx, &[], "Longitudinal speed, forward (>= 0)"), 0.0),
-    real(10, "yawRate", "rad/s", DEG_S, Output, Continuous, Q::YawRate, &[], "Yaw rate r of the body, positive turning left"),
-    real(11, "packAngle", "rad", DEG, Output, Continuous, Q::PackAngle, &[], "Pack yaw angle psi_b relative to the body"),
-    real(12, "sideslip", "rad", DEG, Output, Continuous, Q::Sideslip, &["vx", "vxLow"], "Sideslip angle at O, atan2(vy, vx) (vx taken as at least vxLow)"),
+    real(10, "yawRate", "rad/s", DEG_S, Output, Continuous, Q::YawRate, &["yawRate"], "Yaw rate r of the body, positive turning left"),
+    real(11, "packAngle", "rad", DEG, Output, Continuous, Q::PackAngle, &["packAngle"], "Pack yaw angle psi_b relative to the body"),
+    real(12, "sideslip", "rad", DEG, Output, Continuous, Q::Sideslip, &["vy", "vx", "vxLow"], "Sideslip angle at O, atan2(vy, vx) (vx taken as at least vxLow)"),
     real(13, "ay", "m/s2", Some("g"), Output, Continuous, Q::Ay, WHOLE_MODEL, "Lateral acceleration at O, dvy/dt + vx r"),
-    real(14, "vy", "m/s", None, Output, Continuous, Q::Vy, &[], "Lateral velocity of O in the body frame"),
-    real(15, "packRate", "rad/s", DEG_S, Output, Continuous, Q::PackRate, &[], "Pack yaw rate r_b relative to the body"),
-    real(16, "packMoment", "N.m", None, Output, Continuous, Q::PackMoment, &[], "Moment of the pack's spring-dampers on the body, Kb psi_b + Cb r_b (0 when locked)"),
+    real(14, "vy", "m/s", None, Output, Continuous, Q::Vy, &["vy"], "Lateral velocity of O in the body frame"),
+    real(15, "packRate", "rad/s", DEG_S, Output, Continuous, Q::PackRate, &["packRate"], "Pack yaw rate r_b relative to the body"),
+    real(16, "packMoment", "N.m", None, Output, Continuous, Q::PackMoment, &["packRate", "packAngle", "Kb", "Cb", "packLocked"], "Moment of the pack's spring-dampers on the body, Kb psi_b + Cb r_b (0 when locked)"),
     real(17, "alphaFront", "rad", DEG, Output, Continuous, Q::AlphaFront, FRONT_SLIP, "Front axle slip angle, (vy + a r)/vx - delta"),
     real(18, "alphaRear", "rad", DEG, Output, Continuous, Q::AlphaRear, REAR_SLIP, "Rear axle slip angle, (vy - b r)/vx"),
     real(19, "FyFront", "N", None, Output, Continuous, Q::FyFront, FRONT_FORCE, "Front axle lateral force, -Caf alphaFront"),
     real(20, "FyRear", "N", None, Output, Continuous, Q::FyRear, REAR_FORCE, "Rear axle lateral force, -Car alphaRear"),
-    boolean(real(30, "packStrokeExceeded", NO_UNIT, None, Output, Discrete, Q::PackStrokeExceeded, &[], "True while |packAngle| > packStrokeMax at the communication point: the pack would hit its cavity")),
-    boolean(real(31, "linearRangeExceeded", NO_UNIT, None, Output, Discrete, Q::LinearRangeExceeded, &[], "True while |ay| > ayLinearMax at the communication point: linear tyres are no longer credible")),
+    boolean(real(30, "packStrokeExceeded", NO_UNIT, None, Output, Discrete, Q::PackStrokeExceeded, &["packAngle", "packStrokeMax", "packLocked"], "True while |packAngle| > packStrokeMax at the communication point: the pack would hit its cavity")),
+    boolean(real(31, "linearRangeExceeded", NO_UNIT, None, Output, Discrete, Q::LinearRangeExceeded, LINEAR_RANGE, "True while |ay| > ayLinearMax at the communication point: linear tyres are no longer credible")),
     at_least(real(100, "m", "kg", None, Parameter, Fixed, Q::M, &[], "Total vehicle mass, pack included"), 0.0),
     at_least(real(101, "mb", "kg", None, Parameter, Fixed, Q::Mb, &[], "Battery pack mass"), 0.0),
     at_least(real(102, "Iz", "kg.m2", None, Parameter, Fixed, Q::Iz, &[], "Yaw inertia of the body about O plus the pack's own yaw inertia about its centre"), 0.0),
@@ -141,6 +158,10 @@ pub static VARIABLES: [Variable<Quantity>; 38] = [
     real(203, "packDampingRatio", "1", None, Calc, Tunable, Q::PackDampingRatio, &["Kb", "Cb", "Izb"], "Damping ratio of the pack on a still body, Cb / (2 sqrt(Kb Izb))"),
     real(204, "packNaturalFrequency", "Hz", None, Calc, Tunable, Q::PackNaturalFrequency, &["Kb", "Izb"], "Undamped natural frequency of the pack on a still body, sqrt(Kb/Izb) / (2 pi)"),
     real(205, "understeerGradient", "s2/m2", None, Calc, Fixed, Q::UndersteerGradient, &["m", "a", "b", "Caf", "Car"], "Understeer gradient m/l^2 (b/Caf - a/Car); steady yaw gain vx / (l (1 + K vx^2))"),
+    real(50, "der(vy)", "m/s2", None, Local, Continuous, Q::DerVy, WHOLE_MODEL, "Time derivative of vy (Model Exchange state derivative)"),
+    real(51, "der(yawRate)", "rad/s2", Some("deg/s2"), Local, Continuous, Q::DerYawRate, WHOLE_MODEL, "Yaw acceleration of the body (Model Exchange state derivative)"),
+    real(52, "der(packRate)", "rad/s2", Some("deg/s2"), Local, Continuous, Q::DerPackRate, WHOLE_MODEL, "Yaw acceleration of the pack relative to the body (Model Exchange state derivative)"),
+    real(53, "der(packAngle)", "rad/s", DEG_S, Local, Continuous, Q::DerPackAngle, &["packRate"], "Time derivative of packAngle, equal to packRate (Model Exchange state derivative)"),
 ];
 
 const RAD_TO_DEG: f64 = 180.0 / PI;
@@ -148,10 +169,11 @@ const DEG_TO_RAD: f64 = PI / 180.0;
 const STANDARD_GRAVITY: f64 = 9.80665;
 
 /// SI units with their exponents of kg, m, s, A, K, mol, cd, rad, and display units.
-pub static UNITS: [Unit; 17] = [
+pub static UNITS: [Unit; 18] = [
     Unit { name: "1", base: [0, 0, 0, 0, 0, 0, 0, 0], display: &[] },
     Unit { name: "rad", base: [0, 0, 0, 0, 0, 0, 0, 1], display: &[("deg", RAD_TO_DEG)] },
     Unit { name: "rad/s", base: [0, 0, -1, 0, 0, 0, 0, 1], display: &[("deg/s", RAD_TO_DEG)] },
+    Unit { name: "rad/s2", base: [0, 0, -2, 0, 0, 0, 0, 1], display: &[("deg/s2", RAD_TO_DEG)] },
     Unit { name: "m/s", base: [0, 1, -1, 0, 0, 0, 0, 0], display: &[("km/h", 3.6)] },
     Unit { name: "m/s2", base: [0, 1, -2, 0, 0, 0, 0, 0], display: &[("g", 1.0 / STANDARD_GRAVITY)] },
     Unit { name: "kg", base: [1, 0, 0, 0, 0, 0, 0, 0], display: &[] },

@@ -252,7 +252,7 @@ fn instantiate_refuses_wrong_arguments_with_a_logged_reason() {
     let guid = guid();
     unsafe {
         assert!(fmi2Instantiate(name.as_ptr(), fmi2Type_fmi2CoSimulation, wrong_guid.as_ptr(), null(), &cb, 0, 0).is_null());
-        assert!(fmi2Instantiate(name.as_ptr(), fmi2Type_fmi2ModelExchange, guid.as_ptr(), null(), &cb, 0, 0).is_null());
+        assert!(fmi2Instantiate(name.as_ptr(), 7, guid.as_ptr(), null(), &cb, 0, 0).is_null());
         assert!(fmi2Instantiate(c"".as_ptr(), fmi2Type_fmi2CoSimulation, guid.as_ptr(), null(), &cb, 0, 0).is_null());
         assert!(fmi2Instantiate(null(), fmi2Type_fmi2CoSimulation, guid.as_ptr(), null(), &cb, 0, 0).is_null());
         assert!(fmi2Instantiate(name.as_ptr(), fmi2Type_fmi2CoSimulation, null(), null(), &cb, 0, 0).is_null());
@@ -264,7 +264,7 @@ fn instantiate_refuses_wrong_arguments_with_a_logged_reason() {
     let text: Vec<_> = lines.iter().map(|l| l.message.as_str()).collect();
     assert_eq!(lines.len(), 5, "every refusal with a logger is explained: {text:?}");
     assert!(text[0].contains("does not match"), "{}", text[0]);
-    assert!(text[1].contains("Co-Simulation"), "{}", text[1]);
+    assert!(text[1].contains("fmuType 7"), "{}", text[1]);
     assert!(text[2].contains("instanceName") && text[3].contains("instanceName"));
     assert!(text[4].contains("fmuGUID is NULL"));
     assert!(lines.iter().all(|l| l.status == ERROR && l.category == "logStatusError"));

@@ -451,7 +451,7 @@ enum Instantiation {
     NullGuid,
     EmptyName,
     NullName,
-    ModelExchange,
+    UnknownType,
     NullCallbacks,
     NoLogger,
 }
@@ -633,7 +633,7 @@ fn op() -> impl Strategy<Value = Op> {
         1 => Just(Instantiation::NullGuid),
         1 => Just(Instantiation::EmptyName),
         1 => Just(Instantiation::NullName),
-        1 => Just(Instantiation::ModelExchange),
+        1 => Just(Instantiation::UnknownType),
         1 => Just(Instantiation::NullCallbacks),
         1 => Just(Instantiation::NoLogger),
     ];
@@ -1154,7 +1154,7 @@ impl Harness {
             Instantiation::NullGuid => g = ptr::null(),
             Instantiation::EmptyName => n = c"".as_ptr(),
             Instantiation::NullName => n = ptr::null(),
-            Instantiation::ModelExchange => t = fmi2Type_fmi2ModelExchange,
+            Instantiation::UnknownType => t = 7,
             Instantiation::NullCallbacks => f = ptr::null(),
             Instantiation::NoLogger => f = &no_logger,
         }

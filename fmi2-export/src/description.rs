@@ -3,7 +3,7 @@
 use serde::Serialize;
 
 use crate::logger::CATEGORIES;
-use crate::{Causality, FmuModel, Type, Value, Variability};
+use crate::{position, Causality, FmuModel, Type, Value, Variability};
 
 #[derive(Serialize)]
 #[serde(rename = "fmiModelDescription")]
@@ -24,6 +24,8 @@ struct ModelDescription<'a> {
     naming: &'static str,
     #[serde(rename = "@numberOfEventIndicators")]
     event_indicators: u32,
+    #[serde(rename = "ModelExchange", skip_serializing_if = "Option::is_none")]
+    model_exchange: Option<ModelExchange>,
     #[serde(rename = "CoSimulation")]
     co_simulation: CoSimulation,
     #[serde(rename = "UnitDefinitions")]
@@ -36,6 +38,26 @@ struct ModelDescription<'a> {
     model_variables: ModelVariables,
     #[serde(rename = "ModelStructure")]
     model_structure: ModelStructure,
+}
+
+#[derive(Serialize)]
+struct ModelExchange {
+    #[serde(rename = "@modelIdentifier")]
+    model_identifier: &'static str,
+    #[serde(rename = "@needsExecutionTool")]
+    needs_execution_tool: bool,
+    #[serde(rename = "@completedIntegratorStepNotNeeded")]
+    completed_integrator_step_not_needed: bool,
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
+    once_per_process: bool,
+    #[serde(rename = "@canNotUseMemoryManagementFunctions")]
+    no_memory_management: bool,
+    #[serde(rename = "@canGetAndSetFMUstate")]
+    get_set_state: bool,
+    #[serde(rename = "@canSerializeFMUstate")]
+    serialize_state: bool,
+    #[serde(rename = "@providesDirectionalDerivative")]
+    directional_derivative: bool,
 }
 
 #[derive(Serialize)]
@@ -171,6 +193,9 @@ enum TypeXml {
         min: Option<String>,
         #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
         start: Option<String>,
+        /// 1-based index of the state this variable is the derivative of.
+        #[serde(rename = "@derivative", skip_serializing_if = "Option::is_none")]
+        derivative: Option<usize>,
     },
     Boolean {
         #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
@@ -182,6 +207,8 @@ enum TypeXml {
 struct ModelStructure {
     #[serde(rename = "Outputs")]
     outputs: Unknowns,
+    #[serde(rename = "Derivatives", skip_serializing_if = "Option::is_none")]
+    derivatives: Option<Unknowns>,
     #[serde(rename = "InitialUnknowns")]
     initial_unknowns: Unknowns,
 }
@@ -211,6 +238,7 @@ fn causality_name(c: Causality) -> &'static str {
         Causality::CalculatedParameter => "calculatedParameter",
         Causality::Input => "input",
         Causality::Output => "output",
+        Causality::Local => "local",
     }
 }
 
@@ -227,27 +255,40 @@ fn variability_name(v: Variability) -> &'static str {
 fn initial_of(c: Causality) -> Option<&'static str> {
     match c {
         Causality::Parameter => Some("exact"),
-        Causality::CalculatedParameter | Causality::Output => Some("calculated"),
+        Causality::CalculatedParameter | Causality::Output | Causality::Local => Some("calculated"),
         Causality::Input => None,
     }
 }
 
-/// 1-based ScalarVariable index of a variable named in a `depends_on` list.
+/// 1-based ScalarVariable index of a variable named in a `depends_on` list or in `STATES`.
 fn index_of<M: FmuModel>(name: &str) -> usize {
-    M::variables()
-        .iter()
-        .position(|v| v.name == name)
-        .unwrap_or_else(|| panic!("depends_on names an unknown variable {name:?}"))
-        + 1
+    position::<M>(name).unwrap_or_else(|| panic!("the model names an unknown variable {name:?}")) + 1
+}
+
+/// What a variable is as a known of ModelStructure.
+#[derive(Clone, Copy, PartialEq)]
+enum Known {
+    Input,
+    Parameter,
+    State,
+    Other,
+}
+
+fn known_kind<M: FmuModel>(name: &str) -> Known {
+    if M::STATES.iter().any(|s| s.0 == name) {
+        return Known::State;
+    }
+    match M::variables()[index_of::<M>(name) - 1].causality {
+        Causality::Input => Known::Input,
+        Causality::Parameter => Known::Parameter,
+        _ => Known::Other,
+    }
 }
 
 /// The dependency list of `v`, keeping only knowns accepted by `keep`.
-fn dependencies<M: FmuModel>(names: &[&str], keep: impl Fn(Causality) -> bool) -> String {
-    let mut indices: Vec<usize> = names
-        .iter()
-        .filter(|n| keep(M::variables()[index_of::<M>(n) - 1].causality))
-        .map(|n| index_of::<M>(n))
-        .collect();
+fn dependencies<M: FmuModel>(names: &[&str], keep: impl Fn(Known) -> bool) -> String {
+    let mut indices: Vec<usize> =
+        names.iter().filter(|n| keep(known_kind::<M>(n))).map(|n| index_of::<M>(n)).collect();
     indices.sort_unstable();
     indices.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(" ")
 }
@@ -271,6 +312,7 @@ fn document<'a, M: FmuModel>(guid: &'a str) -> ModelDescription<'a> {
                         Value::Real(x) => real(x),
                         Value::Boolean(_) => panic!("{} is a Real with a Boolean start", v.name),
                     }),
+                    derivative: M::STATES.iter().find(|s| s.1 == v.name).map(|s| index_of::<M>(s.0)),
                 },
                 (Type::Boolean, start) => TypeXml::Boolean {
                     start: start.map(|s| match s {
@@ -290,7 +332,7 @@ fn document<'a, M: FmuModel>(guid: &'a str) -> ModelDescription<'a> {
             }
         })
         .collect();
-    let unknowns = |filter: &dyn Fn(Causality) -> bool, keep: &dyn Fn(Causality) -> bool| Unknowns {
+    let unknowns = |filter: &dyn Fn(Causality) -> bool, keep: &dyn Fn(Known) -> bool| Unknowns {
         unknowns: M::variables()
             .iter()
             .enumerate()
@@ -298,6 +340,11 @@ fn document<'a, M: FmuModel>(guid: &'a str) -> ModelDescription<'a> {
             .map(|(i, v)| Unknown { index: i + 1, dependencies: dependencies::<M>(v.depends_on, keep) })
             .collect(),
     };
+    // In step and continuous-time mode the knowns are the inputs and the states; at
+    // initialization the inputs and the parameters (the states are calculated there).
+    let run_time = |k: Known| matches!(k, Known::Input | Known::State);
+    let initial = |k: Known| matches!(k, Known::Input | Known::Parameter);
+    let has_states = !M::STATES.is_empty();
     let de = M::default_experiment();
     ModelDescription {
         fmi_version: "2.0",
@@ -308,6 +355,17 @@ fn document<'a, M: FmuModel>(guid: &'a str) -> ModelDescription<'a> {
         generation_tool: format!("{} {}", env!("CARGO_PKG_NAME"), env!("CARGO_PKG_VERSION")),
         naming: "flat",
         event_indicators: 0,
+        model_exchange: has_states.then_some(ModelExchange {
+            model_identifier: M::MODEL_IDENTIFIER,
+            needs_execution_tool: false,
+            // Needed: a validity flag changes at a step event that it raises.
+            completed_integrator_step_not_needed: false,
+            once_per_process: false,
+            no_memory_management: true,
+            get_set_state: true,
+            serialize_state: true,
+            directional_derivative: M::PROVIDES_DIRECTIONAL_DERIVATIVE,
+        }),
         co_simulation: CoSimulation {
             model_identifier: M::MODEL_IDENTIFIER,
             needs_execution_tool: false,
@@ -319,7 +377,7 @@ fn document<'a, M: FmuModel>(guid: &'a str) -> ModelDescription<'a> {
             no_memory_management: true,
             get_set_state: true,
             serialize_state: true,
-            directional_derivative: false,
+            directional_derivative: M::PROVIDES_DIRECTIONAL_DERIVATIVE,
         },
         unit_definitions: UnitDefinitions {
             units: M::units()
@@ -350,10 +408,20 @@ fn document<'a, M: FmuModel>(guid: &'a str) -> ModelDescription<'a> {
         },
         model_variables: ModelVariables { variables },
         model_structure: ModelStructure {
-            outputs: unknowns(&|c| c == Causality::Output, &|k| k == Causality::Input),
+            outputs: unknowns(&|c| c == Causality::Output, &run_time),
+            derivatives: has_states.then(|| Unknowns {
+                unknowns: M::STATES
+                    .iter()
+                    .map(|(_, der)| {
+                        let index = index_of::<M>(der);
+                        let v = &M::variables()[index - 1];
+                        Unknown { index, dependencies: dependencies::<M>(v.depends_on, run_time) }
+                    })
+                    .collect(),
+            }),
             initial_unknowns: unknowns(
-                &|c| matches!(c, Causality::Output | Causality::CalculatedParameter),
-                &|k| matches!(k, Causality::Input | Causality::Parameter),
+                &|c| matches!(c, Causality::Output | Causality::CalculatedParameter | Causality::Local),
+                &initial,
             ),
         },
     }

@@ -1,4 +1,4 @@
-//! Every FMI 2.0 common and co-simulation function, exported with the C signature of the
+//! Every FMI 2.0 function (common, Model Exchange and Co-Simulation), exported with the C signature of the
 //! standard's headers. Each is one line into `guard`. The signatures are proved at compile
 //! time by the `const _: fmi2XxxTYPE = Some(fmi2Xxx)` lines below, against fmi-sys's bindgen
 //! types of the official headers, and again by a test that compiles the cbindgen header of
@@ -12,7 +12,7 @@ use std::ffi::c_char;
 
 use fmi_sys::fmi2::*;
 
-use fmi2_export::guard;
+use fmi2_export::guard::{self, StateVector};
 use fmi2_export::instance::Func;
 
 type M = crate::ExportedModel;
@@ -189,8 +189,78 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, serializedSta
 /// # Safety
 /// The caller honours the FMI 2.0 contract of `fmi2GetDirectionalDerivative`.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: fmi2Component, _vUnknown_ref: *const fmi2ValueReference, _nUnknown: usize, _vKnown_ref: *const fmi2ValueReference, _nKnown: usize, _dvKnown: *const fmi2Real, _dvUnknown: *mut fmi2Real) -> fmi2Status {
-    guard::unsupported::<M>(c, Func::GetDirectionalDerivative, "providesDirectionalDerivative is false for this FMU")
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: fmi2Component, vUnknown_ref: *const fmi2ValueReference, nUnknown: usize, vKnown_ref: *const fmi2ValueReference, nKnown: usize, dvKnown: *const fmi2Real, dvUnknown: *mut fmi2Real) -> fmi2Status {
+    guard::get_directional_derivative::<M>(c, vUnknown_ref, nUnknown, vKnown_ref, nKnown, dvKnown, dvUnknown)
+}
+
+/// # Safety
+/// The caller honours the FMI 2.0 contract of `fmi2EnterEventMode`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+    guard::simple::<M>(c, Func::EnterEventMode)
+}
+
+/// # Safety
+/// The caller honours the FMI 2.0 contract of `fmi2NewDiscreteStates`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, fmi2eventInfo: *mut fmi2EventInfo) -> fmi2Status {
+    guard::new_discrete_states::<M>(c, fmi2eventInfo)
+}
+
+/// # Safety
+/// The caller honours the FMI 2.0 contract of `fmi2EnterContinuousTimeMode`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+    guard::simple::<M>(c, Func::EnterContinuousTimeMode)
+}
+
+/// # Safety
+/// The caller honours the FMI 2.0 contract of `fmi2CompletedIntegratorStep`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CompletedIntegratorStep(c: fmi2Component, _noSetFMUStatePriorToCurrentPoint: fmi2Boolean, enterEventMode: *mut fmi2Boolean, terminateSimulation: *mut fmi2Boolean) -> fmi2Status {
+    guard::completed_integrator_step::<M>(c, enterEventMode, terminateSimulation)
+}
+
+/// # Safety
+/// The caller honours the FMI 2.0 contract of `fmi2SetTime`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    guard::set_time::<M>(c, time)
+}
+
+/// # Safety
+/// The caller honours the FMI 2.0 contract of `fmi2SetContinuousStates`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
+    guard::set_continuous_states::<M>(c, x, nx)
+}
+
+/// # Safety
+/// The caller honours the FMI 2.0 contract of `fmi2GetDerivatives`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status {
+    guard::get_state_vector::<M>(c, StateVector::Derivatives, derivatives, nx)
+}
+
+/// # Safety
+/// The caller honours the FMI 2.0 contract of `fmi2GetEventIndicators`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetEventIndicators(c: fmi2Component, eventIndicators: *mut fmi2Real, ni: usize) -> fmi2Status {
+    guard::get_state_vector::<M>(c, StateVector::EventIndicators, eventIndicators, ni)
+}
+
+/// # Safety
+/// The caller honours the FMI 2.0 contract of `fmi2GetContinuousStates`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
+    guard::get_state_vector::<M>(c, StateVector::States, x, nx)
+}
+
+/// # Safety
+/// The caller honours the FMI 2.0 contract of `fmi2GetNominalsOfContinuousStates`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: fmi2Component, x_nominal: *mut fmi2Real, nx: usize) -> fmi2Status {
+    guard::get_state_vector::<M>(c, StateVector::Nominals, x_nominal, nx)
 }
 
 /// # Safety
@@ -282,6 +352,16 @@ const _: fmi2SerializedFMUstateSizeTYPE = Some(fmi2SerializedFMUstateSize);
 const _: fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
 const _: fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
 const _: fmi2GetDirectionalDerivativeTYPE = Some(fmi2GetDirectionalDerivative);
+const _: fmi2EnterEventModeTYPE = Some(fmi2EnterEventMode);
+const _: fmi2NewDiscreteStatesTYPE = Some(fmi2NewDiscreteStates);
+const _: fmi2EnterContinuousTimeModeTYPE = Some(fmi2EnterContinuousTimeMode);
+const _: fmi2CompletedIntegratorStepTYPE = Some(fmi2CompletedIntegratorStep);
+const _: fmi2SetTimeTYPE = Some(fmi2SetTime);
+const _: fmi2SetContinuousStatesTYPE = Some(fmi2SetContinuousStates);
+const _: fmi2GetDerivativesTYPE = Some(fmi2GetDerivatives);
+const _: fmi2GetEventIndicatorsTYPE = Some(fmi2GetEventIndicators);
+const _: fmi2GetContinuousStatesTYPE = Some(fmi2GetContinuousStates);
+const _: fmi2GetNominalsOfContinuousStatesTYPE = Some(fmi2GetNominalsOfContinuousStates);
 const _: fmi2SetRealInputDerivativesTYPE = Some(fmi2SetRealInputDerivatives);
 const _: fmi2GetRealOutputDerivativesTYPE = Some(fmi2GetRealOutputDerivatives);
 const _: fmi2DoStepTYPE = Some(fmi2DoStep);

@@ -8,10 +8,10 @@ use std::ptr;
 
 use fmi_sys::fmi2::*;
 
-use crate::instance::{Func, Instance, LogSink, LogStatus, Status};
+use crate::instance::{Func, Instance, LogSink, LogStatus, Status, ANY_REAL};
 use crate::logger::Category;
 use crate::state::Snapshot;
-use crate::{FmuModel, Type, Value};
+use crate::{FmuModel, Interface, Type, Value};
 
 /// The importer's logger and its environment, copied at instantiation because the
 /// standard does not promise that the callback struct outlives the call.
@@ -156,9 +156,14 @@ pub unsafe fn instantiate<M: FmuModel>(
         if shown_name.is_empty() {
             return refuse("instanceName must be a non-empty UTF-8 string".into());
         }
-        if fmu_type != fmi2Type_fmi2CoSimulation {
-            return refuse(format!("{} is a Co-Simulation FMU; fmuType {fmu_type} is not supported", M::MODEL_NAME));
-        }
+        let interface = match fmu_type {
+            t if t == fmi2Type_fmi2CoSimulation => Interface::CoSimulation,
+            t if t == fmi2Type_fmi2ModelExchange && !M::STATES.is_empty() => Interface::ModelExchange,
+            t if t == fmi2Type_fmi2ModelExchange => {
+                return refuse(format!("{} is a Co-Simulation FMU only; it has no Model Exchange interface", M::MODEL_NAME))
+            }
+            t => return refuse(format!("fmuType {t} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)")),
+        };
         match text(guid, "fmuGUID") {
             Ok(g) if g == M::guid() => {}
             Ok(g) => {
@@ -170,7 +175,7 @@ pub unsafe fn instantiate<M: FmuModel>(
             Err(e) => return refuse(e),
         }
         let name = shown_name.to_owned();
-        Box::into_raw(Box::new(CInstance::<M>::new(&name, logger, logging_on != 0))) as fmi2Component
+        Box::into_raw(Box::new(CInstance::<M>::new(&name, interface, logger, logging_on != 0))) as fmi2Component
     }));
     made.unwrap_or(ptr::null_mut())
 }
@@ -210,6 +215,8 @@ pub unsafe fn simple<M: FmuModel>(c: fmi2Component, func: Func) -> fmi2Status {
         Func::ExitInitializationMode => i.exit_initialization_mode(),
         Func::Terminate => i.terminate(),
         Func::Reset => i.reset(),
+        Func::EnterEventMode => i.enter_event_mode(),
+        Func::EnterContinuousTimeMode => i.enter_continuous_time_mode(),
         other => Err(format!("{} is not a simple call", other.name())),
     })
 }
@@ -264,7 +271,7 @@ pub unsafe fn no_such_type<M: FmuModel>(c: fmi2Component, func: Func, vr: *const
     })
 }
 
-const REAL: Type = Type::Real { unit: "", display_unit: None, min: None };
+const REAL: Type = ANY_REAL;
 
 /// # Safety
 /// As `call`.
@@ -385,4 +392,93 @@ pub unsafe fn get_boolean_status<M: FmuModel>(c: fmi2Component, kind: fmi2Status
 /// As `call`.
 pub unsafe fn no_status<M: FmuModel>(c: fmi2Component) -> fmi2Status {
     call::<M>(c, Func::GetStatus, |_| Ok(Status::Discard))
+}
+
+/// # Safety
+/// As `call`; the arrays hold `n_unknown`, `n_known`, `n_known` and `n_unknown` elements.
+pub unsafe fn get_directional_derivative<M: FmuModel>(
+    c: fmi2Component,
+    unknowns: *const fmi2ValueReference,
+    n_unknown: usize,
+    knowns: *const fmi2ValueReference,
+    n_known: usize,
+    seed: *const fmi2Real,
+    out: *mut fmi2Real,
+) -> fmi2Status {
+    call::<M>(c, Func::GetDirectionalDerivative, |i| {
+        let (unknowns, out) = (slice(unknowns, n_unknown, "vUnknown_ref")?, slice_mut(out, n_unknown, "dvUnknown")?);
+        let (knowns, seed) = (slice(knowns, n_known, "vKnown_ref")?, slice(seed, n_known, "dvKnown")?);
+        i.directional_derivative(unknowns, knowns, seed, out)
+    })
+}
+
+/// # Safety
+/// As `call`.
+pub unsafe fn set_time<M: FmuModel>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    call::<M>(c, Func::SetTime, |i| i.set_time(time))
+}
+
+/// # Safety
+/// As `call`; `info` is NULL or writable.
+pub unsafe fn new_discrete_states<M: FmuModel>(c: fmi2Component, info: *mut fmi2EventInfo) -> fmi2Status {
+    call::<M>(c, Func::NewDiscreteStates, |i| {
+        let info = out(info, "fmi2eventInfo")?;
+        let e = i.new_discrete_states()?;
+        let flag = |b: bool| if b { fmi2True } else { fmi2False } as fmi2Boolean;
+        *info = fmi2EventInfo {
+            newDiscreteStatesNeeded: flag(e.new_discrete_states_needed),
+            terminateSimulation: flag(e.terminate_simulation),
+            nominalsOfContinuousStatesChanged: flag(e.nominals_changed),
+            valuesOfContinuousStatesChanged: flag(e.states_changed),
+            nextEventTimeDefined: flag(e.next_event_time.is_some()),
+            nextEventTime: e.next_event_time.unwrap_or(0.0),
+        };
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// As `call`; both flags are NULL or writable.
+pub unsafe fn completed_integrator_step<M: FmuModel>(c: fmi2Component, enter_event_mode: *mut fmi2Boolean, terminate: *mut fmi2Boolean) -> fmi2Status {
+    call::<M>(c, Func::CompletedIntegratorStep, |i| {
+        let (enter, terminate) = (out(enter_event_mode, "enterEventMode")?, out(terminate, "terminateSimulation")?);
+        *enter = i.completed_integrator_step()? as fmi2Boolean;
+        *terminate = fmi2False as fmi2Boolean;
+        Ok(Status::Ok)
+    })
+}
+
+/// # Safety
+/// As `call`; `x` holds `nx` elements.
+pub unsafe fn set_continuous_states<M: FmuModel>(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
+    call::<M>(c, Func::SetContinuousStates, |i| i.set_continuous_states(slice(x, nx, "x")?))
+}
+
+/// The Model Exchange functions that fill a vector of Reals.
+#[derive(Debug, Clone, Copy)]
+pub enum StateVector {
+    States,
+    Derivatives,
+    Nominals,
+    EventIndicators,
+}
+
+/// # Safety
+/// As `call`; `values` holds `n` elements.
+pub unsafe fn get_state_vector<M: FmuModel>(c: fmi2Component, which: StateVector, values: *mut fmi2Real, n: usize) -> fmi2Status {
+    let func = match which {
+        StateVector::States => Func::GetContinuousStates,
+        StateVector::Derivatives => Func::GetDerivatives,
+        StateVector::Nominals => Func::GetNominals,
+        StateVector::EventIndicators => Func::GetEventIndicators,
+    };
+    call::<M>(c, func, |i| {
+        let values = slice_mut(values, n, "the output array")?;
+        match which {
+            StateVector::States => i.continuous_states(values),
+            StateVector::Derivatives => i.derivatives(values),
+            StateVector::Nominals => i.nominals(values),
+            StateVector::EventIndicators => i.event_indicators(values),
+        }
+    })
 }

@@ -1,13 +1,15 @@
-//! One FMU instance in safe Rust: the state machine of FMI 2.0 co-simulation, time keeping,
-//! variable access by value reference and logging. `guard` turns C calls into calls here.
+//! One FMU instance in safe Rust: the state machines of FMI 2.0 Co-Simulation and Model
+//! Exchange, time keeping, variable access by value reference, directional derivatives and
+//! logging. `guard` turns C calls into calls here.
 
 use std::collections::HashMap;
 
 use crate::logger::{escape_percent, Category, LogFilter};
 use crate::state::Snapshot;
-use crate::{Causality, FmuModel, Notice, Type, Value, Variability, Variable};
+use crate::{Causality, FmuModel, Interface, Notice, Type, Value, Variability, Variable};
 
-/// Where the instance is in the FMI 2.0 co-simulation state machine.
+/// Where the instance is in the FMI 2.0 state machine of its interface. The discriminants
+/// are stored in serialized FMU states: new phases go at the end.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Phase {
     Instantiated,
@@ -19,6 +21,10 @@ pub enum Phase {
     Error,
     /// A call returned fmi2Fatal: only free remains.
     Fatal,
+    /// Model Exchange: discrete states and tunable parameters may change.
+    EventMode,
+    /// Model Exchange: the importer's solver integrates the continuous states.
+    ContinuousTimeMode,
 }
 
 impl Phase {
@@ -34,12 +40,22 @@ impl Phase {
             Phase::Terminated => "Terminated",
             Phase::Error => "Error",
             Phase::Fatal => "Fatal",
+            Phase::EventMode => "EventMode",
+            Phase::ContinuousTimeMode => "ContinuousTimeMode",
         }
     }
 
     pub(crate) fn from_u8(v: u8) -> Option<Phase> {
-        [Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete, Phase::Terminated, Phase::Error]
-            .into_iter()
+        [
+            Phase::Instantiated,
+            Phase::InitializationMode,
+            Phase::StepComplete,
+            Phase::Terminated,
+            Phase::Error,
+            Phase::EventMode,
+            Phase::ContinuousTimeMode,
+        ]
+        .into_iter()
             .find(|p| *p as u8 == v)
     }
 }
@@ -67,6 +83,16 @@ pub enum Func {
     DoStep,
     CancelStep,
     GetStatus,
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetDerivatives,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetNominals,
 }
 
 const fn phases(list: &[Phase]) -> u8 {
@@ -79,35 +105,50 @@ const fn phases(list: &[Phase]) -> u8 {
     mask
 }
 
-use Phase::{Error as Err_, Fatal, InitializationMode as Init, Instantiated as Inst, StepComplete as Step, Terminated as Term};
+use Phase::{
+    ContinuousTimeMode as Cont, Error as Err_, EventMode as Event, Fatal, InitializationMode as Init, Instantiated as Inst,
+    StepComplete as Step, Terminated as Term,
+};
 
-/// The states in which each function may be called (FMI 2.0, section 4.2.4). fmi2Reset
-/// after fmi2Error is allowed since FMI 2.0.2; fmi2Terminate after fmi2Error is not.
-const ALLOWED: [(Func, &str, u8); 20] = [
-    (Func::SetDebugLogging, "fmi2SetDebugLogging", phases(&[Inst, Init, Step, Term, Err_])),
-    (Func::SetupExperiment, "fmi2SetupExperiment", phases(&[Inst])),
-    (Func::EnterInitializationMode, "fmi2EnterInitializationMode", phases(&[Inst])),
-    (Func::ExitInitializationMode, "fmi2ExitInitializationMode", phases(&[Init])),
-    (Func::Terminate, "fmi2Terminate", phases(&[Step])),
-    (Func::Reset, "fmi2Reset", phases(&[Inst, Init, Step, Term, Err_])),
-    (Func::FreeInstance, "fmi2FreeInstance", phases(&[Inst, Init, Step, Term, Err_, Fatal])),
-    (Func::GetValues, "fmi2GetXXX", phases(&[Init, Step, Term, Err_])),
-    (Func::SetValues, "fmi2SetXXX", phases(&[Inst, Init, Step])),
-    (Func::GetFmuState, "fmi2GetFMUstate", phases(&[Inst, Init, Step, Term, Err_])),
-    (Func::SetFmuState, "fmi2SetFMUstate", phases(&[Inst, Init, Step, Term, Err_])),
-    (Func::FreeFmuState, "fmi2FreeFMUstate", phases(&[Inst, Init, Step, Term, Err_])),
-    (Func::SerializeFmuState, "fmi2SerializeFMUstate", phases(&[Inst, Init, Step, Term, Err_])),
-    (Func::DeserializeFmuState, "fmi2DeSerializeFMUstate", phases(&[Inst, Init, Step, Term, Err_])),
-    (Func::GetDirectionalDerivative, "fmi2GetDirectionalDerivative", phases(&[Init, Step, Term, Err_])),
-    (Func::SetRealInputDerivatives, "fmi2SetRealInputDerivatives", phases(&[Inst, Init, Step])),
-    (Func::GetRealOutputDerivatives, "fmi2GetRealOutputDerivatives", phases(&[Step, Term, Err_])),
-    (Func::DoStep, "fmi2DoStep", phases(&[Step])),
-    (Func::CancelStep, "fmi2CancelStep", 0),
-    (Func::GetStatus, "fmi2GetXXXStatus", phases(&[Step, Term])),
+/// The states in which each function may be called: FMI 2.0 section 4.2.4 for Co-Simulation
+/// (Step), section 3.2.3 for Model Exchange (Event, Cont); an instance only ever reaches the
+/// phases of its own interface. fmi2Reset after fmi2Error is allowed since FMI 2.0.2;
+/// fmi2Terminate after fmi2Error is not. The last column marks the Model Exchange functions.
+const ALLOWED: [(Func, &str, u8, bool); 30] = [
+    (Func::SetDebugLogging, "fmi2SetDebugLogging", phases(&[Inst, Init, Step, Event, Cont, Term, Err_]), false),
+    (Func::SetupExperiment, "fmi2SetupExperiment", phases(&[Inst]), false),
+    (Func::EnterInitializationMode, "fmi2EnterInitializationMode", phases(&[Inst]), false),
+    (Func::ExitInitializationMode, "fmi2ExitInitializationMode", phases(&[Init]), false),
+    (Func::Terminate, "fmi2Terminate", phases(&[Step, Event, Cont]), false),
+    (Func::Reset, "fmi2Reset", phases(&[Inst, Init, Step, Event, Cont, Term, Err_]), false),
+    (Func::FreeInstance, "fmi2FreeInstance", phases(&[Inst, Init, Step, Event, Cont, Term, Err_, Fatal]), false),
+    (Func::GetValues, "fmi2GetXXX", phases(&[Init, Step, Event, Cont, Term, Err_]), false),
+    (Func::SetValues, "fmi2SetXXX", phases(&[Inst, Init, Step, Event, Cont]), false),
+    (Func::GetFmuState, "fmi2GetFMUstate", phases(&[Inst, Init, Step, Event, Cont, Term, Err_]), false),
+    (Func::SetFmuState, "fmi2SetFMUstate", phases(&[Inst, Init, Step, Event, Cont, Term, Err_]), false),
+    (Func::FreeFmuState, "fmi2FreeFMUstate", phases(&[Inst, Init, Step, Event, Cont, Term, Err_]), false),
+    (Func::SerializeFmuState, "fmi2SerializeFMUstate", phases(&[Inst, Init, Step, Event, Cont, Term, Err_]), false),
+    (Func::DeserializeFmuState, "fmi2DeSerializeFMUstate", phases(&[Inst, Init, Step, Event, Cont, Term, Err_]), false),
+    (Func::GetDirectionalDerivative, "fmi2GetDirectionalDerivative", phases(&[Init, Step, Event, Cont, Term, Err_]), false),
+    (Func::SetRealInputDerivatives, "fmi2SetRealInputDerivatives", phases(&[Inst, Init, Step]), false),
+    (Func::GetRealOutputDerivatives, "fmi2GetRealOutputDerivatives", phases(&[Step, Term, Err_]), false),
+    (Func::DoStep, "fmi2DoStep", phases(&[Step]), false),
+    (Func::CancelStep, "fmi2CancelStep", 0, false),
+    (Func::GetStatus, "fmi2GetXXXStatus", phases(&[Step, Term]), false),
+    (Func::EnterEventMode, "fmi2EnterEventMode", phases(&[Event, Cont]), true),
+    (Func::NewDiscreteStates, "fmi2NewDiscreteStates", phases(&[Event]), true),
+    (Func::EnterContinuousTimeMode, "fmi2EnterContinuousTimeMode", phases(&[Event]), true),
+    (Func::CompletedIntegratorStep, "fmi2CompletedIntegratorStep", phases(&[Cont]), true),
+    (Func::SetTime, "fmi2SetTime", phases(&[Event, Cont]), true),
+    (Func::SetContinuousStates, "fmi2SetContinuousStates", phases(&[Cont]), true),
+    (Func::GetDerivatives, "fmi2GetDerivatives", phases(&[Init, Event, Cont, Term, Err_]), true),
+    (Func::GetEventIndicators, "fmi2GetEventIndicators", phases(&[Init, Event, Cont, Term, Err_]), true),
+    (Func::GetContinuousStates, "fmi2GetContinuousStates", phases(&[Init, Event, Cont, Term, Err_]), true),
+    (Func::GetNominals, "fmi2GetNominalsOfContinuousStates", phases(&[Inst, Init, Event, Cont, Term, Err_]), true),
 ];
 
 impl Func {
-    fn entry(self) -> &'static (Func, &'static str, u8) {
+    fn entry(self) -> &'static (Func, &'static str, u8, bool) {
         ALLOWED.iter().find(|e| e.0 == self).expect("every Func has a row")
     }
 
@@ -117,6 +158,10 @@ impl Func {
 
     pub fn allowed_in(self, phase: Phase) -> bool {
         self.entry().2 & phase.bit() != 0
+    }
+
+    pub fn model_exchange_only(self) -> bool {
+        self.entry().3
     }
 }
 
@@ -148,8 +193,22 @@ fn time_tolerance(time: f64) -> f64 {
     1e-9 * time.abs().max(1.0)
 }
 
+/// What Model Exchange's fmi2NewDiscreteStates reports back.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: bool,
+    pub terminate_simulation: bool,
+    pub nominals_changed: bool,
+    pub states_changed: bool,
+    pub next_event_time: Option<f64>,
+}
+
+/// Matches any Real variable in `typed_variable`.
+pub(crate) const ANY_REAL: Type = Type::Real { unit: "", display_unit: None, min: None };
+
 pub struct Instance<M: FmuModel, S: LogSink> {
     name: String,
+    interface: Interface,
     sink: S,
     filter: LogFilter,
     pub(crate) phase: Phase,
@@ -167,7 +226,7 @@ pub struct Instance<M: FmuModel, S: LogSink> {
 }
 
 impl<M: FmuModel, S: LogSink> Instance<M, S> {
-    pub fn new(name: &str, sink: S, logging_on: bool) -> Self {
+    pub fn new(name: &str, interface: Interface, sink: S, logging_on: bool) -> Self {
         let vars = M::variables();
         let max_vr = vars.iter().map(|v| v.vr).max().unwrap_or(0) as usize;
         let mut index_by_vr = vec![0u16; max_vr + 1].into_boxed_slice();
@@ -176,6 +235,7 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
         }
         Instance {
             name: name.to_owned(),
+            interface,
             sink,
             filter: LogFilter::new(logging_on),
             phase: Phase::Instantiated,
@@ -202,9 +262,15 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
         }
     }
 
+    pub fn interface(&self) -> Interface {
+        self.interface
+    }
+
     /// Checks the state machine before `func` runs.
     pub fn check_allowed(&self, func: Func) -> Result<(), String> {
-        if func.allowed_in(self.phase) {
+        if func.model_exchange_only() && self.interface != Interface::ModelExchange {
+            Err(format!("{} is a Model Exchange function; this instance is a Co-Simulation slave", func.name()))
+        } else if func.allowed_in(self.phase) {
             Ok(())
         } else {
             Err(format!("{} is not allowed in state {}", func.name(), self.phase.name()))
@@ -259,7 +325,10 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
 
     pub fn exit_initialization_mode(&mut self) -> Result<Status, String> {
         self.model.validate().map_err(|e| format!("the parameters are not physical: {e}"))?;
-        self.phase = Phase::StepComplete;
+        self.phase = match self.interface {
+            Interface::CoSimulation => Phase::StepComplete,
+            Interface::ModelExchange => Phase::EventMode,
+        };
         Ok(Status::Ok)
     }
 
@@ -312,7 +381,8 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
         for (vr, value) in vrs.iter().zip(values.iter()) {
             let v = self.typed_variable(*vr, &want)?;
             self.check_settable(v)?;
-            let tunable_change = self.phase == Phase::StepComplete && v.causality == Causality::Parameter;
+            let tunable_change =
+                matches!(self.phase, Phase::StepComplete | Phase::EventMode) && v.causality == Causality::Parameter;
             let previous = if tunable_change { Some(self.model.get(v.key)?) } else { None };
             self.model.set(v.key, wrap(*value)).map_err(|e| format!("{}: {e}", v.name))?;
             if let Some(previous) = previous {
@@ -331,11 +401,13 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
         let ok = match (v.causality, self.phase) {
             (Causality::Input, _) => true,
             (Causality::Parameter, Phase::Instantiated | Phase::InitializationMode) => true,
-            (Causality::Parameter, Phase::StepComplete) => v.variability == Variability::Tunable,
+            (Causality::Parameter, Phase::StepComplete | Phase::EventMode) => v.variability == Variability::Tunable,
             _ => false,
         };
         if ok {
             Ok(())
+        } else if v.variability == Variability::Tunable && self.phase == Phase::ContinuousTimeMode {
+            Err(format!("{} is a tunable parameter: it can change in Event Mode, not in Continuous-Time Mode", v.name))
         } else if v.is_settable() {
             Err(format!("{} is a fixed parameter: it can only be set before fmi2ExitInitializationMode", v.name))
         } else {
@@ -366,17 +438,131 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
             }
         }
         let (model, sink, filter, name) = (&mut self.model, &self.sink, &self.filter, &self.name);
-        let mut notify = |n: Notice| {
-            let (status, category, text) = match n {
-                Notice::Warning(t) => (LogStatus::Warning, Category::StatusWarning, t),
-                Notice::Event(t) => (LogStatus::Ok, Category::Events, t),
-            };
-            if filter.passes(category) {
-                sink.log(name, status, category, &escape_percent(&text));
-            }
-        };
-        model.do_step(current, h, &mut notify)?;
+        model.do_step(current, h, &mut |n| deliver(sink, filter, name, n))?;
         self.time = current + h;
+        Ok(Status::Ok)
+    }
+
+    pub fn set_time(&mut self, t: f64) -> Result<Status, String> {
+        if !t.is_finite() {
+            return Err(format!("time = {t} is not finite"));
+        }
+        self.time = t;
+        Ok(Status::Ok)
+    }
+
+    pub fn enter_event_mode(&mut self) -> Result<Status, String> {
+        self.phase = Phase::EventMode;
+        Ok(Status::Ok)
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> Result<Status, String> {
+        self.phase = Phase::ContinuousTimeMode;
+        Ok(Status::Ok)
+    }
+
+    /// One event iteration: the model has no state events and no time events, and its
+    /// discrete outputs settle in one update.
+    pub fn new_discrete_states(&mut self) -> Result<EventInfo, String> {
+        let (model, sink, filter, name) = (&mut self.model, &self.sink, &self.filter, &self.name);
+        model.update_discrete(self.time, &mut |n| deliver(sink, filter, name, n));
+        Ok(EventInfo::default())
+    }
+
+    /// Whether the importer must enter Event Mode: a step event when a discrete output
+    /// (a validity flag) would change.
+    pub fn completed_integrator_step(&mut self) -> Result<bool, String> {
+        Ok(self.model.discrete_update_pending(self.time))
+    }
+
+    fn check_state_count(n: usize) -> Result<(), String> {
+        if n == M::STATES.len() {
+            Ok(())
+        } else {
+            Err(format!("nx = {n}, but the model has {} continuous states", M::STATES.len()))
+        }
+    }
+
+    pub fn continuous_states(&self, x: &mut [f64]) -> Result<Status, String> {
+        Self::check_state_count(x.len())?;
+        self.model.continuous_states(x);
+        Ok(Status::Ok)
+    }
+
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<Status, String> {
+        Self::check_state_count(x.len())?;
+        if let Some((i, xi)) = x.iter().enumerate().find(|(_, xi)| !xi.is_finite()) {
+            return Err(format!("{} = {xi} is not finite; the states keep their values", M::STATES[i].0));
+        }
+        self.model.set_continuous_states(x).map(|()| Status::Ok)
+    }
+
+    pub fn derivatives(&mut self, dx: &mut [f64]) -> Result<Status, String> {
+        Self::check_state_count(dx.len())?;
+        self.model.derivatives(dx)?;
+        if let Some((i, d)) = dx.iter().enumerate().find(|(_, d)| !d.is_finite()) {
+            return Err(format!("{} = {d}: the derivatives have no finite value at this state and these inputs", M::STATES[i].1));
+        }
+        Ok(Status::Ok)
+    }
+
+    pub fn nominals(&self, nominal: &mut [f64]) -> Result<Status, String> {
+        Self::check_state_count(nominal.len())?;
+        self.model.nominals(nominal);
+        Ok(Status::Ok)
+    }
+
+    /// The model has no event indicators (numberOfEventIndicators = 0).
+    pub fn event_indicators(&self, indicators: &mut [f64]) -> Result<Status, String> {
+        if indicators.is_empty() {
+            Ok(Status::Ok)
+        } else {
+            Err(format!("ni = {}, but the model has no event indicators", indicators.len()))
+        }
+    }
+
+    fn is_state(name: &str) -> bool {
+        M::STATES.iter().any(|s| s.0 == name)
+    }
+
+    fn is_derivative(name: &str) -> bool {
+        M::STATES.iter().any(|s| s.1 == name)
+    }
+
+    /// dvUnknown = J dvKnown, with J the partial derivatives of the unknowns (Real outputs and
+    /// state derivatives) in the knowns (Real inputs, and the continuous states in Model
+    /// Exchange) at the current point (FMI 2.0 section 2.1.9).
+    pub fn directional_derivative(&mut self, unknowns: &[u32], knowns: &[u32], seed: &[f64], out: &mut [f64]) -> Result<Status, String> {
+        if !M::PROVIDES_DIRECTIONAL_DERIVATIVE {
+            return Err("providesDirectionalDerivative is false for this FMU".into());
+        }
+        let mut keys = Vec::with_capacity(knowns.len());
+        for (vr, s) in knowns.iter().zip(seed) {
+            let v = self.typed_variable(*vr, &ANY_REAL)?;
+            let known = v.causality == Causality::Input || (self.interface == Interface::ModelExchange && Self::is_state(v.name));
+            if !known {
+                return Err(format!(
+                    "{} is not a known: knowns are the inputs{}",
+                    v.name,
+                    if self.interface == Interface::ModelExchange { " and the continuous states" } else { "" }
+                ));
+            }
+            if !s.is_finite() {
+                return Err(format!("the seed of {} is {s}, not a finite number", v.name));
+            }
+            keys.push(v.key);
+        }
+        for (vr, o) in unknowns.iter().zip(out.iter_mut()) {
+            let v = self.typed_variable(*vr, &ANY_REAL)?;
+            if !(v.causality == Causality::Output || Self::is_derivative(v.name)) {
+                return Err(format!("{} is not an unknown: unknowns are the outputs and the state derivatives", v.name));
+            }
+            let d = self.model.directional_derivative(v.key, &keys, seed).map_err(|e| format!("{}: {e}", v.name))?;
+            if !d.is_finite() {
+                return Err(format!("the derivative of {} is {d}: it has no finite value at this point", v.name));
+            }
+            *o = d;
+        }
         Ok(Status::Ok)
     }
 
@@ -416,6 +602,13 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
     }
 
     pub fn restore(&mut self, s: &Snapshot<M>) -> Result<Status, String> {
+        let of_other_interface = match self.interface {
+            Interface::CoSimulation => matches!(s.phase, Phase::EventMode | Phase::ContinuousTimeMode),
+            Interface::ModelExchange => s.phase == Phase::StepComplete,
+        };
+        if of_other_interface {
+            return Err(format!("the FMU state is in {}, a state of the other FMI interface", s.phase.name()));
+        }
         self.phase = s.phase;
         self.time = s.time;
         self.start_time = s.start_time;
@@ -427,6 +620,17 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
     /// fmi2GetRealStatus(fmi2LastSuccessfulTime) is the one status this FMU reports.
     pub fn last_successful_time(&self) -> f64 {
         self.time
+    }
+}
+
+/// Gives a model's notice to the importer's logger, if its category is on.
+fn deliver<S: LogSink>(sink: &S, filter: &LogFilter, name: &str, n: Notice) {
+    let (status, category, text) = match n {
+        Notice::Warning(t) => (LogStatus::Warning, Category::StatusWarning, t),
+        Notice::Event(t) => (LogStatus::Ok, Category::Events, t),
+    };
+    if filter.passes(category) {
+        sink.log(name, status, category, &escape_percent(&text));
     }
 }
 
@@ -469,7 +673,7 @@ mod tests {
 
     #[test]
     fn every_func_has_exactly_one_row() {
-        for (f, _, _) in ALLOWED.iter() {
+        for (f, _, _, _) in ALLOWED.iter() {
             assert_eq!(ALLOWED.iter().filter(|e| e.0 == *f).count(), 1, "{f:?}");
         }
     }

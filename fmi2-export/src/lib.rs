@@ -29,6 +29,8 @@ pub enum Causality {
     CalculatedParameter,
     Input,
     Output,
+    /// Neither set nor meant for connections: the state derivatives of Model Exchange.
+    Local,
 }
 
 /// FMI 2.0 variability of a variable.
@@ -59,9 +61,10 @@ pub struct Variable<K: 'static> {
     pub causality: Causality,
     pub variability: Variability,
     pub description: &'static str,
-    /// Names of the inputs and parameters this output or calculated parameter is computed
-    /// from. In step mode only the inputs among them count (ModelStructure/Outputs); at
-    /// initialization all of them (ModelStructure/InitialUnknowns).
+    /// Names of the inputs, parameters and continuous states this output, state derivative or
+    /// calculated parameter is computed from. In step and continuous-time mode the inputs and
+    /// states among them count (ModelStructure/Outputs and Derivatives); at initialization
+    /// the inputs and parameters (ModelStructure/InitialUnknowns).
     pub depends_on: &'static [&'static str],
     pub key: K,
 }
@@ -107,7 +110,18 @@ pub enum Notice {
     Event(String),
 }
 
+/// Which FMI interface an instance was instantiated for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interface {
+    ModelExchange,
+    CoSimulation,
+}
+
 /// A model as the FMI boundary sees it. It never sees pointers or fmi2 types.
+///
+/// Co-Simulation is the required part. A model with continuous states also offers Model
+/// Exchange by naming them in `STATES` and implementing the state methods; one whose
+/// directional derivatives are exact sets `PROVIDES_DIRECTIONAL_DERIVATIVE`.
 pub trait FmuModel: Clone + 'static {
     /// Identifies a variable for `get` and `set`.
     type Key: Copy + std::fmt::Debug + 'static;
@@ -139,4 +153,51 @@ pub trait FmuModel: Clone + 'static {
     fn serialize(&self, out: &mut Vec<u8>);
     /// Rebuilds a model from what `serialize` wrote; refuses anything else.
     fn deserialize(bytes: &[u8]) -> Result<Self, String>;
+
+    /// Model Exchange: the continuous states in the order of the state vector, each as
+    /// (name of the state variable, name of its derivative variable). Empty: no Model
+    /// Exchange interface.
+    const STATES: &'static [(&'static str, &'static str)] = &[];
+
+    /// The continuous state vector, `STATES.len()` values.
+    fn continuous_states(&self, _x: &mut [f64]) {}
+
+    /// Sets the continuous state vector; refuses non-finite values.
+    fn set_continuous_states(&mut self, _x: &[f64]) -> Result<(), String> {
+        Err("this model has no continuous states".into())
+    }
+
+    /// The state derivatives at the current state, inputs and parameters.
+    fn derivatives(&mut self, _dx: &mut [f64]) -> Result<(), String> {
+        Err("this model has no continuous states".into())
+    }
+
+    /// Orders of magnitude of the states, for the importer's error control.
+    fn nominals(&self, nominal: &mut [f64]) {
+        nominal.fill(1.0);
+    }
+
+    /// Model Exchange: whether a discrete output would change at `time` if the discrete
+    /// state were updated now; the boundary then asks for a step event.
+    fn discrete_update_pending(&mut self, _time: f64) -> bool {
+        false
+    }
+
+    /// Model Exchange: updates the discrete outputs at an event at `time`.
+    fn update_discrete(&mut self, _time: f64, _notify: &mut dyn FnMut(Notice)) {}
+
+    /// Whether `directional_derivative` gives exact partial derivatives.
+    const PROVIDES_DIRECTIONAL_DERIVATIVE: bool = false;
+
+    /// The sum over j of d(unknown)/d(knowns[j]) seed[j] at the current point. The boundary
+    /// passes only unknowns that are Real outputs or state derivatives, and knowns that are
+    /// Real inputs or (in Model Exchange) continuous states.
+    fn directional_derivative(&mut self, _unknown: Self::Key, _knowns: &[Self::Key], _seed: &[f64]) -> Result<f64, String> {
+        Err("this model provides no directional derivatives".into())
+    }
+}
+
+/// The position of the variable named `name` in a model's table.
+pub fn position<M: FmuModel>(name: &str) -> Option<usize> {
+    M::variables().iter().position(|v| v.name == name)
 }

@@ -79,13 +79,23 @@ impl Fmu {
         Fmu::try_new(name, true).unwrap_or_else(|log| panic!("fmi2Instantiate failed: {log:?}"))
     }
 
-    /// Instantiates; on failure returns what was logged.
+    /// Instantiates for Co-Simulation; on failure returns what was logged.
     pub fn try_new(name: &str, logging_on: bool) -> Result<Fmu, Vec<LogLine>> {
+        Fmu::try_new_as(name, fmi2Type_fmi2CoSimulation, logging_on)
+    }
+
+    /// Instantiates for Model Exchange, logging on; panics if instantiation fails.
+    pub fn model_exchange(name: &str) -> Fmu {
+        Fmu::try_new_as(name, fmi2Type_fmi2ModelExchange, true).unwrap_or_else(|log| panic!("fmi2Instantiate failed: {log:?}"))
+    }
+
+    /// Instantiates for `fmu_type`; on failure returns what was logged.
+    pub fn try_new_as(name: &str, fmu_type: fmi2Type, logging_on: bool) -> Result<Fmu, Vec<LogLine>> {
         let log = Box::new(Mutex::new(Vec::new()));
         let cb = callbacks(&*log);
         let name = CString::new(name).unwrap();
         let c = unsafe {
-            fmi2Instantiate(name.as_ptr(), fmi2Type_fmi2CoSimulation, guid().as_ptr(), c"file:///tmp".as_ptr(), &cb, 0, logging_on as fmi2Boolean)
+            fmi2Instantiate(name.as_ptr(), fmu_type, guid().as_ptr(), c"file:///tmp".as_ptr(), &cb, 0, logging_on as fmi2Boolean)
         };
         if c.is_null() {
             Err(log.into_inner().unwrap())

@@ -1,0 +1,146 @@
+//! fmi2GetDirectionalDerivative against central finite differences taken through the same C
+//! API (set a known, read the unknowns), for Model Exchange (knowns: states and inputs) and
+//! Co-Simulation (knowns: inputs), on the oscillatable and the fixed chassis, above and below
+//! the low-speed regularisation; and the refusals of what is not a known or an unknown.
+
+mod common;
+
+use common::*;
+use fmi_sys::fmi2::*;
+
+const STATES: [&str; 4] = ["vy", "yawRate", "packRate", "packAngle"];
+const REAL_OUTPUTS: [&str; 11] =
+    ["yawRate", "packAngle", "sideslip", "ay", "vy", "packRate", "packMoment", "alphaFront", "alphaRear", "FyFront", "FyRear"];
+const DERIVATIVES: [&str; 4] = ["der(vy)", "der(yawRate)", "der(packRate)", "der(packAngle)"];
+
+fn directional(f: &Fmu, unknowns: &[&str], knowns: &[&str], seed: &[f64]) -> (fmi2Status, Vec<f64>) {
+    let u: Vec<_> = unknowns.iter().map(|n| vr(n)).collect();
+    let k: Vec<_> = knowns.iter().map(|n| vr(n)).collect();
+    let mut out = vec![f64::NAN; u.len()];
+    let s = unsafe { fmi2GetDirectionalDerivative(f.c, u.as_ptr(), u.len(), k.as_ptr(), k.len(), seed.as_ptr(), out.as_mut_ptr()) };
+    (s, out)
+}
+
+fn states(f: &Fmu) -> [f64; 4] {
+    let mut x = [0.0; 4];
+    assert_eq!(unsafe { fmi2GetContinuousStates(f.c, x.as_mut_ptr(), 4) }, OK);
+    x
+}
+
+fn set_states(f: &Fmu, x: &[f64; 4]) {
+    assert_eq!(unsafe { fmi2SetContinuousStates(f.c, x.as_ptr(), 4) }, OK);
+}
+
+/// Sets a known (a state or an input) to `value`.
+fn set_known(f: &Fmu, model_exchange: bool, name: &str, value: f64) {
+    match STATES.iter().position(|s| *s == name) {
+        Some(i) if model_exchange => {
+            let mut x = states(f);
+            x[i] = value;
+            set_states(f, &x);
+        }
+        _ => assert_eq!(f.set_real(&[vr(name)], &[value]), OK, "{:?}", f.errors()),
+    }
+}
+
+/// Checks every column of the Jacobian of `unknowns` in `knowns`, and one combined seed.
+fn check_against_differences(f: &Fmu, model_exchange: bool, unknowns: &[&str], knowns: &[&str], case: &str) {
+    let read = |f: &Fmu| unknowns.iter().map(|n| f.real(n)).collect::<Vec<_>>();
+    let mut columns = Vec::new();
+    for (j, known) in knowns.iter().enumerate() {
+        let mut seed = vec![0.0; knowns.len()];
+        seed[j] = 1.0;
+        let (s, exact) = directional(f, unknowns, knowns, &seed);
+        assert_eq!(s, OK, "{case}: {:?}", f.errors());
+        let x0 = f.real(known);
+        let h = 1e-6 * x0.abs().max(1.0);
+        set_known(f, model_exchange, known, x0 + h);
+        let up = read(f);
+        set_known(f, model_exchange, known, x0 - h);
+        let down = read(f);
+        set_known(f, model_exchange, known, x0);
+        for (i, unknown) in unknowns.iter().enumerate() {
+            let numeric = (up[i] - down[i]) / (2.0 * h);
+            let scale = exact[i].abs().max(numeric.abs()).max(1e-4);
+            assert!(
+                (exact[i] - numeric).abs() < 2e-5 * scale,
+                "{case}: d {unknown} / d {known}: exact {} vs central difference {numeric}",
+                exact[i]
+            );
+        }
+        columns.push(exact);
+    }
+    // Directional means linear in the seed: J s is the sum of the columns, weighted.
+    let seed: Vec<f64> = (0..knowns.len()).map(|j| 0.5 - 0.3 * j as f64).collect();
+    let (s, combined) = directional(f, unknowns, knowns, &seed);
+    assert_eq!(s, OK);
+    for (i, c) in combined.iter().enumerate() {
+        let expected: f64 = columns.iter().zip(&seed).map(|(col, s)| col[i] * s).sum();
+        assert!((c - expected).abs() <= 1e-12 * expected.abs().max(1.0), "{case}: {} combined {c} vs {expected}", unknowns[i]);
+    }
+}
+
+const CASES: [(&str, f64, bool, f64, f64); 4] = [
+    // (case, vx, packLocked, e1, e2)
+    ("oscillatable at 72 km/h", 20.0, false, 0.0, 0.0),
+    ("offset pack", 14.0, false, 0.2, -0.07),
+    ("fixed pack", 30.0, true, 0.0, 0.0),
+    ("creeping below vxLow", 0.3, false, 0.0, 0.0),
+];
+
+#[test]
+fn model_exchange_jacobian_matches_central_differences() {
+    for (case, vx, locked, e1, e2) in CASES {
+        let f = Fmu::model_exchange(case);
+        assert_eq!(f.setup(0.0, None), OK);
+        assert_eq!(f.enter_init(), OK);
+        assert_eq!(f.set_real(&[vr("vx"), vr("delta"), vr("e1"), vr("e2")], &[vx, 0.03, e1, e2]), OK);
+        assert_eq!(f.set_boolean(&[vr("packLocked")], &[locked]), OK);
+        assert_eq!(f.exit_init(), OK, "{:?}", f.errors());
+        let mut info = fmi2EventInfo {
+            newDiscreteStatesNeeded: 0,
+            terminateSimulation: 0,
+            nominalsOfContinuousStatesChanged: 0,
+            valuesOfContinuousStatesChanged: 0,
+            nextEventTimeDefined: 0,
+            nextEventTime: 0.0,
+        };
+        assert_eq!(unsafe { fmi2NewDiscreteStates(f.c, &mut info) }, OK);
+        assert_eq!(unsafe { fmi2EnterContinuousTimeMode(f.c) }, OK);
+        // A state away from zero, so that every product term shows.
+        set_states(&f, &[0.4, 0.15, -0.08, 0.03]);
+        let unknowns: Vec<&str> = DERIVATIVES.iter().chain(REAL_OUTPUTS.iter()).copied().collect();
+        let knowns: Vec<&str> = STATES.iter().copied().chain(["delta", "vx"]).collect();
+        check_against_differences(&f, true, &unknowns, &knowns, case);
+    }
+}
+
+#[test]
+fn co_simulation_jacobian_of_outputs_in_inputs_matches_central_differences() {
+    for (case, vx, locked, e1, e2) in CASES {
+        let f = Fmu::initialized_with(case, &[("vx", vx), ("e1", e1), ("e2", e2)], &[("packLocked", locked)]);
+        f.run(0.0, 0.01, 50, |t| 0.02 * (4.0 * t).sin() + 0.01);
+        check_against_differences(&f, false, &REAL_OUTPUTS, &["delta", "vx"], case);
+    }
+}
+
+#[test]
+fn what_is_not_a_known_or_an_unknown_is_refused() {
+    let refused = |unknowns: &[&str], knowns: &[&str], seed: &[f64], why: &str| {
+        let f = Fmu::initialized("refusals");
+        let (s, _) = directional(&f, unknowns, knowns, seed);
+        assert_eq!(s, ERROR, "{unknowns:?} in {knowns:?}");
+        assert!(f.errors().iter().any(|e| e.contains(why)), "{:?} lacks {why:?}", f.errors());
+    };
+    refused(&["ay"], &["Kb"], &[1.0], "Kb is not a known");
+    refused(&["ay"], &["vy"], &[1.0], "vy is not a known: knowns are the inputs");
+    refused(&["Kb"], &["delta"], &[1.0], "Kb is not an unknown");
+    refused(&["ay"], &["delta"], &[f64::NAN], "not a finite number");
+    // Booleans have no derivatives: the value reference is not a Real.
+    let f = Fmu::initialized("boolean");
+    let (s, _) = directional(&f, &["linearRangeExceeded"], &["delta"], &[1.0]);
+    assert_eq!(s, ERROR);
+    // No unknowns, no knowns: nothing to do, and no pointer is read.
+    let f = Fmu::initialized("empty");
+    assert_eq!(unsafe { fmi2GetDirectionalDerivative(f.c, null(), 0, null(), 0, null(), null()) }, OK);
+}
