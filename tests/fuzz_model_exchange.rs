@@ -1,0 +1,365 @@
+//! Call-sequence fuzzing of the Model Exchange interface: proptest drives arbitrary sequences
+//! of the functions a Modelica tool's solver calls, with good and bad arguments, and checks
+//! every status against a second implementation of the FMI 2.0 Model Exchange state machine
+//! (section 3.2.3) written here from the standard, not from `fmi2-export/src/instance.rs`.
+//!
+//! Checked after every call: nothing panics or aborts; the status is the oracle's (fmi2OK for
+//! a well-formed call in a state that allows it, fmi2Error otherwise, and the instance is in
+//! the error state from then on); every Real returned with fmi2OK is finite; the continuous
+//! states read back exactly what was last set (through reset and FMU states); every fmi2Error
+//! is explained by an error line in the log.
+//!
+//! FUZZ_CASES bounds the number of cases (default 20000), FUZZ_SEED fixes the seed.
+
+mod common;
+
+use common::{Fmu, LogLine, ERROR, OK};
+use fmi_sys::fmi2::*;
+use oscillatable_pack_chassis::exports::*;
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+
+/// The states of section 3.2.3 that a sequence without the panic hook can reach.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum St {
+    Instantiated,
+    Initialization,
+    Event,
+    ContinuousTime,
+    Terminated,
+    Error,
+}
+
+use St::*;
+
+#[derive(Debug, Clone)]
+enum Op {
+    Setup,
+    EnterInit,
+    ExitInit,
+    SetInput { vx: bool, value: f64 },
+    SetKb(f64),
+    SetTime(f64),
+    SetStates { nx: usize, x: [f64; 4] },
+    GetStates(usize),
+    GetDerivatives(usize),
+    GetNominals(usize),
+    GetEventIndicators(usize),
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    GetOutputs,
+    GetDirectionalDerivative,
+    DoStep,
+    Terminate,
+    Reset,
+    GetFmuState,
+    SetFmuState,
+    /// fmi2Reset, then the calls that reach Continuous-Time Mode: keeps sequences out of the
+    /// error state so that the deep states are fuzzed too.
+    Restart,
+}
+
+/// What a well-behaved importer calls from Instantiated to Continuous-Time Mode.
+const TO_CONTINUOUS_TIME: [Op; 5] = [Op::Setup, Op::EnterInit, Op::ExitInit, Op::NewDiscreteStates, Op::EnterContinuousTimeMode];
+
+fn real() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        8 => -0.3..0.3f64,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => -1e6..1e6f64,
+    ]
+}
+
+fn op() -> impl Strategy<Value = Op> {
+    prop_oneof![
+        1 => Just(Op::Setup),
+        1 => Just(Op::EnterInit),
+        1 => Just(Op::ExitInit),
+        1 => (any::<bool>(), prop_oneof![4 => 0.0..60.0f64, 1 => Just(-1.0), 1 => Just(f64::NAN)])
+            .prop_map(|(vx, value)| Op::SetInput { vx, value: if vx { value } else { value / 100.0 } }),
+        1 => prop_oneof![3 => 500.0..5000.0f64, 1 => Just(-10.0), 1 => Just(f64::NAN)].prop_map(Op::SetKb),
+        1 => prop_oneof![4 => 0.0..10.0f64, 1 => Just(f64::INFINITY)].prop_map(Op::SetTime),
+        4 => (prop_oneof![6 => Just(4usize), 1 => Just(3usize)], [real(), real(), real(), real()])
+            .prop_map(|(nx, x)| Op::SetStates { nx, x }),
+        1 => prop_oneof![4 => Just(4usize), 1 => Just(5usize)].prop_map(Op::GetStates),
+        3 => prop_oneof![4 => Just(4usize), 1 => Just(0usize)].prop_map(Op::GetDerivatives),
+        1 => prop_oneof![4 => Just(4usize), 1 => Just(2usize)].prop_map(Op::GetNominals),
+        1 => prop_oneof![4 => Just(0usize), 1 => Just(1usize)].prop_map(Op::GetEventIndicators),
+        2 => Just(Op::EnterEventMode),
+        2 => Just(Op::NewDiscreteStates),
+        2 => Just(Op::EnterContinuousTimeMode),
+        3 => Just(Op::CompletedIntegratorStep),
+        2 => Just(Op::GetOutputs),
+        1 => Just(Op::GetDirectionalDerivative),
+        1 => Just(Op::DoStep),
+        1 => Just(Op::Terminate),
+        1 => Just(Op::Reset),
+        1 => Just(Op::GetFmuState),
+        1 => Just(Op::SetFmuState),
+        3 => Just(Op::Restart),
+    ]
+}
+
+/// Calls made in each state before the call, and how many of them returned fmi2OK: shows
+/// that a run reaches the deep states.
+static REACHED: std::sync::Mutex<[(u64, u64); 6]> = std::sync::Mutex::new([(0, 0); 6]);
+
+/// What the oracle knows of the instance.
+#[derive(Debug, Clone, Copy)]
+struct Shadow {
+    st: St,
+    x: [f64; 4],
+    kb_physical: bool,
+}
+
+impl Shadow {
+    fn new() -> Self {
+        Shadow { st: Instantiated, x: [0.0; 4], kb_physical: true }
+    }
+}
+
+const STATES: [u32; 4] = [14, 10, 15, 11];
+
+fn vr(name: &str) -> u32 {
+    common::vr(name)
+}
+
+/// One step of the oracle: whether `op` is allowed in `st` (section 3.2.3's table).
+fn allowed(op: &Op, st: St) -> bool {
+    let any_but_error = matches!(st, Instantiated | Initialization | Event | ContinuousTime | Terminated);
+    match op {
+        Op::Setup | Op::EnterInit => st == Instantiated,
+        Op::ExitInit => st == Initialization,
+        Op::SetInput { .. } => matches!(st, Instantiated | Initialization | Event | ContinuousTime),
+        Op::SetKb(_) => matches!(st, Instantiated | Initialization | Event),
+        Op::SetTime(_) => matches!(st, Event | ContinuousTime),
+        Op::SetStates { .. } => st == ContinuousTime,
+        Op::GetStates(_) | Op::GetDerivatives(_) | Op::GetEventIndicators(_) | Op::GetOutputs | Op::GetDirectionalDerivative => {
+            st != Instantiated
+        }
+        Op::GetNominals(_) => true,
+        Op::EnterEventMode => matches!(st, Event | ContinuousTime),
+        Op::NewDiscreteStates | Op::EnterContinuousTimeMode => st == Event,
+        Op::CompletedIntegratorStep => st == ContinuousTime,
+        Op::DoStep => false,
+        Op::Terminate => matches!(st, Event | ContinuousTime),
+        Op::Reset | Op::GetFmuState | Op::SetFmuState => any_but_error || st == Error,
+        Op::Restart => unreachable!("expanded by apply"),
+    }
+}
+
+struct Run {
+    f: Fmu,
+    shadow: Shadow,
+    saved: Option<(fmi2FMUstate, Shadow)>,
+}
+
+fn ensure(ok: bool, what: impl FnOnce() -> String) -> Result<(), TestCaseError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(TestCaseError::fail(what()))
+    }
+}
+
+impl Run {
+    /// Calls the FMU; returns the status and any Reals it returned.
+    fn call(&mut self, op: &Op) -> (fmi2Status, Vec<f64>) {
+        let c = self.f.c;
+        let mut reals = Vec::new();
+        let status = unsafe {
+            match op {
+                Op::Setup => fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
+                Op::EnterInit => fmi2EnterInitializationMode(c),
+                Op::ExitInit => fmi2ExitInitializationMode(c),
+                Op::SetInput { vx, value } => fmi2SetReal(c, &vr(if *vx { "vx" } else { "delta" }), 1, value),
+                Op::SetKb(k) => fmi2SetReal(c, &vr("Kb"), 1, k),
+                Op::SetTime(t) => fmi2SetTime(c, *t),
+                Op::SetStates { nx, x } => fmi2SetContinuousStates(c, x.as_ptr(), *nx),
+                Op::GetStates(n) | Op::GetDerivatives(n) | Op::GetNominals(n) | Op::GetEventIndicators(n) => {
+                    reals = vec![f64::NAN; *n];
+                    let p = reals.as_mut_ptr();
+                    match op {
+                        Op::GetStates(_) => fmi2GetContinuousStates(c, p, *n),
+                        Op::GetDerivatives(_) => fmi2GetDerivatives(c, p, *n),
+                        Op::GetNominals(_) => fmi2GetNominalsOfContinuousStates(c, p, *n),
+                        _ => fmi2GetEventIndicators(c, p, *n),
+                    }
+                }
+                Op::EnterEventMode => fmi2EnterEventMode(c),
+                Op::NewDiscreteStates => {
+                    let mut info = std::mem::zeroed::<fmi2EventInfo>();
+                    fmi2NewDiscreteStates(c, &mut info)
+                }
+                Op::EnterContinuousTimeMode => fmi2EnterContinuousTimeMode(c),
+                Op::CompletedIntegratorStep => {
+                    let (mut enter, mut terminate) = (0, 0);
+                    fmi2CompletedIntegratorStep(c, 1, &mut enter, &mut terminate)
+                }
+                Op::GetOutputs => {
+                    let vrs = [vr("yawRate"), vr("sideslip"), vr("ay"), vr("der(packRate)"), vr("FyFront")];
+                    reals = vec![f64::NAN; vrs.len()];
+                    fmi2GetReal(c, vrs.as_ptr(), vrs.len(), reals.as_mut_ptr())
+                }
+                Op::GetDirectionalDerivative => {
+                    let (u, k, seed) = ([vr("der(yawRate)"), vr("ay")], [vr("vy"), vr("delta")], [1.0, 0.5]);
+                    reals = vec![f64::NAN; 2];
+                    fmi2GetDirectionalDerivative(c, u.as_ptr(), 2, k.as_ptr(), 2, seed.as_ptr(), reals.as_mut_ptr())
+                }
+                Op::DoStep => fmi2DoStep(c, 0.0, 0.01, 1),
+                Op::Terminate => fmi2Terminate(c),
+                Op::Reset => fmi2Reset(c),
+                Op::GetFmuState => {
+                    let mut s = self.saved.map_or(std::ptr::null_mut(), |(s, _)| s);
+                    let status = fmi2GetFMUstate(c, &mut s);
+                    if status == OK {
+                        self.saved = Some((s, self.shadow));
+                    }
+                    status
+                }
+                Op::SetFmuState => fmi2SetFMUstate(c, self.saved.map_or(std::ptr::null_mut(), |(s, _)| s)),
+                Op::Restart => unreachable!("expanded by apply"),
+            }
+        };
+        (status, reals)
+    }
+
+    /// The oracle's status for a call that is allowed in the current state, and its effect.
+    fn expect(&mut self, op: &Op) -> fmi2Status {
+        let s = &mut self.shadow;
+        let ok = match op {
+            Op::Setup => true,
+            Op::EnterInit => {
+                s.st = Initialization;
+                true
+            }
+            Op::ExitInit => {
+                s.st = Event;
+                s.kb_physical
+            }
+            Op::SetInput { vx, value } => value.is_finite() && (!vx || *value >= 0.0),
+            Op::SetKb(k) => {
+                if !k.is_finite() {
+                    false
+                } else if s.st == Event {
+                    // A running model refuses an unphysical tunable value and keeps the old one.
+                    *k >= 0.0
+                } else {
+                    s.kb_physical = *k >= 0.0;
+                    true
+                }
+            }
+            Op::SetTime(t) => t.is_finite(),
+            Op::SetStates { nx, x } => {
+                let good = *nx == 4 && x.iter().all(|v| v.is_finite());
+                if good {
+                    s.x = *x;
+                }
+                good
+            }
+            Op::GetStates(n) | Op::GetDerivatives(n) | Op::GetNominals(n) => *n == 4,
+            Op::GetEventIndicators(n) => *n == 0,
+            Op::EnterEventMode => {
+                s.st = Event;
+                true
+            }
+            Op::EnterContinuousTimeMode => {
+                s.st = ContinuousTime;
+                true
+            }
+            Op::NewDiscreteStates | Op::CompletedIntegratorStep | Op::GetOutputs | Op::GetDirectionalDerivative => true,
+            Op::DoStep => false,
+            Op::Terminate => {
+                s.st = Terminated;
+                true
+            }
+            Op::Reset => {
+                *s = Shadow::new();
+                true
+            }
+            Op::GetFmuState => true,
+            Op::Restart => unreachable!("expanded by apply"),
+            Op::SetFmuState => match self.saved {
+                Some((_, saved)) => {
+                    *s = saved;
+                    true
+                }
+                None => false,
+            },
+        };
+        if ok {
+            OK
+        } else {
+            ERROR
+        }
+    }
+
+    fn apply(&mut self, op: &Op) -> Result<(), TestCaseError> {
+        if let Op::Restart = op {
+            return std::iter::once(&Op::Reset).chain(TO_CONTINUOUS_TIME.iter()).try_for_each(|o| self.apply(o));
+        }
+        self.f.clear_log();
+        let before = self.shadow;
+        let expected = if allowed(op, before.st) { self.expect(op) } else { ERROR };
+        let (status, reals) = self.call(op);
+        let lines: Vec<LogLine> = self.f.lines();
+        let reached = &mut REACHED.lock().unwrap()[before.st as usize];
+        reached.0 += 1;
+        reached.1 += (status == OK) as u64;
+        ensure(status == expected, || format!("{op:?} in {:?}: status {status}, expected {expected}; log {lines:?}", before.st))?;
+        if status == ERROR {
+            self.shadow.st = Error;
+            ensure(lines.iter().any(|l| l.status == ERROR), || format!("{op:?}: fmi2Error without a logged reason"))?;
+            return Ok(());
+        }
+        ensure(lines.iter().all(|l| l.status < ERROR), || format!("{op:?} OK but logged an error: {lines:?}"))?;
+        ensure(reals.iter().all(|v| v.is_finite()), || format!("{op:?} returned {reals:?}"))?;
+        if let Op::GetStates(_) = op {
+            ensure(reals == self.shadow.x, || format!("states read {reals:?}, last set {:?}", self.shadow.x))?;
+        }
+        Ok(())
+    }
+}
+
+fn execute(ops: &[Op]) -> Result<(), TestCaseError> {
+    let mut run = Run { f: Fmu::model_exchange("fuzz-me"), shadow: Shadow::new(), saved: None };
+    for op in ops {
+        run.apply(op)?;
+    }
+    // The state vector and the state variables are one thing.
+    if !matches!(run.shadow.st, Instantiated) {
+        let (s, x) = run.f.get_real(&STATES);
+        ensure(s == OK && x == run.shadow.x, || format!("state variables {x:?} vs states {:?}", run.shadow.x))?;
+    }
+    Ok(())
+}
+
+fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+}
+
+#[test]
+fn arbitrary_model_exchange_sequences_follow_the_standard() {
+    let cases = env_or("FUZZ_CASES", 20_000u32);
+    let seed: u64 = env_or("FUZZ_SEED", std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(1, |d| d.as_nanos() as u64));
+    let mut bytes = [0u8; 32];
+    bytes[..8].copy_from_slice(&seed.to_le_bytes());
+    let config = Config { cases, failure_persistence: None, max_shrink_iters: 10_000, ..Config::default() };
+    let mut runner = TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &bytes));
+    let started = std::time::Instant::now();
+    // Half the cases start in Continuous-Time Mode, as a solver's calls do.
+    let sequence = (any::<bool>(), prop::collection::vec(op(), 1..80))
+        .prop_map(|(start_running, ops)| if start_running { [vec![Op::Restart], ops].concat() } else { ops });
+    let result = runner.run(&sequence, |ops| execute(&ops));
+    println!("fuzz_model_exchange: seed {seed}, {cases} cases in {:.1} s", started.elapsed().as_secs_f64());
+    let states = [Instantiated, Initialization, Event, ContinuousTime, Terminated, Error];
+    for (st, (calls, ok)) in states.iter().zip(REACHED.lock().unwrap().iter()) {
+        println!("  {st:?}: {calls} calls, {ok} fmi2OK");
+    }
+    if let Err(e) = result {
+        panic!("seed {seed} (rerun with FUZZ_SEED={seed}): {e}");
+    }
+}
