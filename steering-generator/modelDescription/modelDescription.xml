@@ -1,0 +1,71 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="SteeringGenerator" guid="{7bb3c119-92b1-3f60-21ad-bac4d3308ed3}" description="Steering signal generator: front wheel steer angle delta as a step, ramp, sine or linear sine sweep (or a sum of them) from startTime, plus an offset; exact at every communication point" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="SteeringGenerator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="Hz">
+      <BaseUnit s="-1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Events: excursions out of and back into the model's range of validity"/>
+    <Category name="logStatusWarning" description="Calls that return fmi2Warning, and warnings about the model's validity"/>
+    <Category name="logStatusDiscard" description="Calls that return fmi2Discard"/>
+    <Category name="logStatusError" description="Calls that return fmi2Error, with the reason"/>
+    <Category name="logStatusFatal" description="Calls that return fmi2Fatal, with the reason"/>
+    <Category name="logAll" description="Every call of the FMI API"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="5.0" stepSize="0.001"/>
+  <ModelVariables>
+    <ScalarVariable name="delta" valueReference="1" description="Front wheel steer angle, positive to the left: offset + step + ramp + sine + sweep, each from startTime; at a communication point t exactly its value at t" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="offset" valueReference="100" description="Constant added for all time, before startTime too" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="startTime" valueReference="101" description="Time at which the step, ramp, sine and sweep begin (each is 0 before)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="stepAmplitude" valueReference="102" description="Step: this value from startTime on (0: no step)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="rampAmplitude" valueReference="103" description="Ramp: rises linearly from 0 at startTime to this value at startTime + rampDuration, then holds (0: no ramp)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="rampDuration" valueReference="104" description="Ramp: time to reach rampAmplitude (&gt; 0); the steer rate is rampAmplitude / rampDuration" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.0" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="sineAmplitude" valueReference="105" description="Sine: sineAmplitude sin(2 pi sineFrequency (t - startTime)) from startTime on (0: no sine)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="sineFrequency" valueReference="106" description="Sine: frequency" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Hz" min="0.0" start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="chirpAmplitude" valueReference="107" description="Linear sine sweep: amplitude (0: no sweep)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" displayUnit="deg" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="chirpStartFrequency" valueReference="108" description="Linear sine sweep: frequency at startTime" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Hz" min="0.0" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="chirpEndFrequency" valueReference="109" description="Linear sine sweep: frequency reached at startTime + chirpDuration and held afterwards" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="Hz" min="0.0" start="5.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="chirpDuration" valueReference="110" description="Linear sine sweep: time in which the frequency runs from chirpStartFrequency to chirpEndFrequency (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.0" start="10.0"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="1" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="1" dependencies="2 3 4 5 6 7 8 9 10 11 12"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

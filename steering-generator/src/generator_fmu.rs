@@ -1,0 +1,241 @@
+//! The steering signal as an FMU model: the variable table's parameters read from and written
+//! to the signal, their checks, and the time at which `delta` is read.
+
+use std::sync::OnceLock;
+
+use crate::fmi2::{description, DefaultExperiment, FmuModel, Notice, Unit, Value, Variable};
+use crate::signal::Signal;
+use crate::variables::{Quantity, UNITS, VARIABLES};
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct GeneratorFmu {
+    signal: Signal,
+    /// The last communication point: where the last step ended. `delta` is the signal there,
+    /// so a master that reads it after stepping to t gets exactly f(t), not a value held from
+    /// the start of the step. Before the first step it is 0: the model is not told the
+    /// experiment's start time (FmuModel has no hook for fmi2SetupExperiment), so with a start
+    /// time other than 0 the value read during initialization is f(0).
+    time: f64,
+}
+
+fn field(s: &mut Signal, q: Quantity) -> Option<&mut f64> {
+    Some(match q {
+        Quantity::Offset => &mut s.offset,
+        Quantity::StartTime => &mut s.start_time,
+        Quantity::StepAmplitude => &mut s.step_amplitude,
+        Quantity::RampAmplitude => &mut s.ramp_amplitude,
+        Quantity::RampDuration => &mut s.ramp_duration,
+        Quantity::SineAmplitude => &mut s.sine_amplitude,
+        Quantity::SineFrequency => &mut s.sine_frequency,
+        Quantity::ChirpAmplitude => &mut s.chirp_amplitude,
+        Quantity::ChirpStartFrequency => &mut s.chirp_start_frequency,
+        Quantity::ChirpEndFrequency => &mut s.chirp_end_frequency,
+        Quantity::ChirpDuration => &mut s.chirp_duration,
+        Quantity::Delta => return None,
+    })
+}
+
+impl GeneratorFmu {
+    /// The signal this instance generates.
+    pub fn signal(&self) -> &Signal {
+        &self.signal
+    }
+
+    /// The parameters in table order: with the time, the whole of an FMU state.
+    fn parameters() -> impl Iterator<Item = &'static Variable<Quantity>> {
+        VARIABLES.iter().filter(|v| v.is_settable())
+    }
+}
+
+impl FmuModel for GeneratorFmu {
+    type Key = Quantity;
+
+    const MODEL_NAME: &'static str = "SteeringGenerator";
+    const MODEL_IDENTIFIER: &'static str = "SteeringGenerator";
+    const DESCRIPTION: &'static str =
+        "Steering signal generator: front wheel steer angle delta as a step, ramp, sine or linear \
+        sine sweep (or a sum of them) from startTime, plus an offset; exact at every communication point";
+    const VERSION: &'static str = env!("CARGO_PKG_VERSION");
+
+    fn variables() -> &'static [Variable<Quantity>] {
+        &VARIABLES
+    }
+
+    fn units() -> &'static [Unit] {
+        &UNITS
+    }
+
+    fn default_experiment() -> DefaultExperiment {
+        // The chassis's: the two are meant to run together.
+        DefaultExperiment { start_time: 0.0, stop_time: 5.0, step_size: 1e-3 }
+    }
+
+    fn guid() -> &'static str {
+        static GUID: OnceLock<String> = OnceLock::new();
+        GUID.get_or_init(description::guid::<GeneratorFmu>)
+    }
+
+    fn new() -> Self {
+        GeneratorFmu { signal: Signal::default(), time: 0.0 }
+    }
+
+    fn get(&mut self, q: Quantity) -> Result<Value, String> {
+        if q == Quantity::Delta {
+            let delta = self.signal.value(self.time);
+            // Finite parameters whose sum overflows (two amplitudes of 1e308): refuse rather
+            // than hand out inf.
+            if !delta.is_finite() {
+                return Err(format!("is {delta}: the amplitudes and offset add up beyond the range of a double"));
+            }
+            return Ok(Value::Real(delta));
+        }
+        let mut s = self.signal;
+        field(&mut s, q).map(|x| Value::Real(*x)).ok_or_else(|| format!("{q:?} has no value"))
+    }
+
+    fn set(&mut self, q: Quantity, value: Value) -> Result<(), String> {
+        let Value::Real(x) = value else {
+            return Err(format!("{q:?} is a Real"));
+        };
+        if !x.is_finite() {
+            return Err(format!("{x} is not a finite number; {q:?} keeps its value"));
+        }
+        let slot = field(&mut self.signal, q).ok_or_else(|| format!("{q:?} is not settable"))?;
+        *slot = x;
+        Ok(())
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        let problems = self.signal.problems();
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(problems.join("; "))
+        }
+    }
+
+    fn do_step(&mut self, time: f64, h: f64, _notify: &mut dyn FnMut(Notice)) -> Result<(), String> {
+        // Nothing to integrate: the output is a function of the time at the step's end. The
+        // boundary's own time is computed the same way (time + h), so the two never differ.
+        self.time = time + h;
+        Ok(())
+    }
+
+    fn serialize(&self, out: &mut Vec<u8>) {
+        let mut s = self.signal;
+        for v in Self::parameters() {
+            let x = *field(&mut s, v.key).expect("every parameter is a field of the signal");
+            out.extend_from_slice(&x.to_le_bytes());
+        }
+        out.extend_from_slice(&self.time.to_le_bytes());
+    }
+
+    fn deserialize(bytes: &[u8]) -> Result<Self, String> {
+        let n = Self::parameters().count();
+        if bytes.len() != 8 * (n + 1) {
+            return Err(format!("the model part of the state has {} bytes, not {}", bytes.len(), 8 * (n + 1)));
+        }
+        let mut words = bytes.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")));
+        let mut m = GeneratorFmu::new();
+        for v in Self::parameters() {
+            let x = words.next().expect("length checked");
+            m.set(v.key, Value::Real(x)).map_err(|e| format!("the state's {} is invalid: {e}", v.name))?;
+        }
+        let time = words.next().expect("length checked");
+        if !time.is_finite() {
+            return Err("the state's time is not finite".into());
+        }
+        m.time = time;
+        Ok(m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(name: &str) -> Quantity {
+        VARIABLES.iter().find(|v| v.name == name).unwrap_or_else(|| panic!("no {name}")).key
+    }
+
+    fn delta(m: &mut GeneratorFmu) -> f64 {
+        match m.get(Quantity::Delta).unwrap() {
+            Value::Real(x) => x,
+            v => panic!("{v:?}"),
+        }
+    }
+
+    #[test]
+    fn every_parameter_reads_back_what_was_set() {
+        let mut m = GeneratorFmu::new();
+        for (i, v) in VARIABLES.iter().filter(|v| v.is_settable()).enumerate() {
+            let x = 0.125 + i as f64;
+            m.set(v.key, Value::Real(x)).unwrap();
+            assert_eq!(m.get(v.key).unwrap(), Value::Real(x), "{}", v.name);
+        }
+    }
+
+    #[test]
+    fn delta_is_the_signal_at_the_end_of_the_last_step() {
+        let mut m = GeneratorFmu::new();
+        m.set(key("sineAmplitude"), Value::Real(0.1)).unwrap();
+        m.set(key("startTime"), Value::Real(0.0)).unwrap();
+        assert_eq!(delta(&mut m), 0.0, "before the first step: the signal at t = 0");
+        let h = 0.01;
+        for k in 0..200 {
+            m.do_step(k as f64 * h, h, &mut |_| ()).unwrap();
+            let t = k as f64 * h + h;
+            assert_eq!(delta(&mut m), 0.1 * (2.0 * std::f64::consts::PI * t).sin(), "t = {t}");
+        }
+    }
+
+    #[test]
+    fn non_finite_values_are_refused_and_the_old_value_kept() {
+        let mut m = GeneratorFmu::new();
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert!(m.set(key("offset"), Value::Real(bad)).is_err());
+        }
+        assert_eq!(m.get(key("offset")).unwrap(), Value::Real(0.0));
+        assert!(m.set(key("offset"), Value::Boolean(true)).is_err());
+        assert!(m.set(Quantity::Delta, Value::Real(1.0)).is_err(), "the output is not settable");
+    }
+
+    #[test]
+    fn invalid_parameter_sets_fail_validation() {
+        let mut m = GeneratorFmu::new();
+        assert!(m.validate().is_ok());
+        m.set(key("rampDuration"), Value::Real(0.0)).unwrap();
+        let e = m.validate().unwrap_err();
+        assert!(e.contains("rampDuration"), "{e}");
+    }
+
+    #[test]
+    fn an_overflowing_sum_is_refused_not_returned() {
+        let mut m = GeneratorFmu::new();
+        m.set(key("stepAmplitude"), Value::Real(1e308)).unwrap();
+        m.set(key("offset"), Value::Real(1e308)).unwrap();
+        m.do_step(0.0, 1.0, &mut |_| ()).unwrap();
+        let e = m.get(Quantity::Delta).unwrap_err();
+        assert!(e.contains("inf"), "{e}");
+    }
+
+    #[test]
+    fn state_round_trips_and_refuses_damage() {
+        let mut m = GeneratorFmu::new();
+        m.set(key("chirpAmplitude"), Value::Real(0.05)).unwrap();
+        m.set(key("chirpDuration"), Value::Real(3.0)).unwrap();
+        m.do_step(0.0, 1.25, &mut |_| ()).unwrap();
+        let mut bytes = Vec::new();
+        m.serialize(&mut bytes);
+        let back = GeneratorFmu::deserialize(&bytes).unwrap();
+        assert_eq!(back, m);
+        assert!(GeneratorFmu::deserialize(&bytes[..bytes.len() - 1]).is_err(), "truncated");
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert!(GeneratorFmu::deserialize(&longer).is_err(), "trailing byte");
+        let mut nan_time = bytes.clone();
+        let at = nan_time.len() - 8;
+        nan_time[at..].copy_from_slice(&f64::NAN.to_le_bytes());
+        assert!(GeneratorFmu::deserialize(&nan_time).is_err(), "NaN time");
+    }
+}

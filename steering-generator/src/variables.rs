@@ -1,0 +1,115 @@
+//! THE table of the generator's variables: modelDescription.xml, get/set and the FMU-state
+//! serialization are generated from it. Value references are explicit and stable. `delta`
+//! has value reference 1 like the chassis's input it is meant to drive.
+
+use std::f64::consts::PI;
+
+use crate::fmi2::{Causality, Type, Unit, Variability, Variable};
+
+/// What a variable is on the model side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    Delta,
+    Offset,
+    StartTime,
+    StepAmplitude,
+    RampAmplitude,
+    RampDuration,
+    SineAmplitude,
+    SineFrequency,
+    ChirpAmplitude,
+    ChirpStartFrequency,
+    ChirpEndFrequency,
+    ChirpDuration,
+}
+
+use Quantity as Q;
+
+const DEG: Option<&str> = Some("deg");
+
+/// A fixed Real parameter: set before initialization, constant during the run, so the
+/// signal is one function of time from start to end.
+const fn parameter(
+    vr: u32,
+    name: &'static str,
+    unit: &'static str,
+    key: Quantity,
+    description: &'static str,
+) -> Variable<Quantity> {
+    Variable {
+        vr,
+        name,
+        ty: Type::Real { unit, display_unit: None, min: None },
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        description,
+        depends_on: &[],
+        key,
+    }
+}
+
+/// An angle parameter, in rad and shown in deg.
+const fn angle(vr: u32, name: &'static str, key: Quantity, description: &'static str) -> Variable<Quantity> {
+    let mut v = parameter(vr, name, "rad", key, description);
+    v.ty = Type::Real { unit: "rad", display_unit: DEG, min: None };
+    v
+}
+
+/// A Real parameter that cannot be negative, a bound importers can enforce in their dialogs.
+const fn non_negative(mut v: Variable<Quantity>) -> Variable<Quantity> {
+    if let Type::Real { unit, display_unit, .. } = v.ty {
+        v.ty = Type::Real { unit, display_unit, min: Some(0.0) };
+    }
+    v
+}
+
+/// What `delta` is computed from at initialization: every parameter (it has no input).
+const ALL_PARAMETERS: &[&str] = &[
+    "offset",
+    "startTime",
+    "stepAmplitude",
+    "rampAmplitude",
+    "rampDuration",
+    "sineAmplitude",
+    "sineFrequency",
+    "chirpAmplitude",
+    "chirpStartFrequency",
+    "chirpEndFrequency",
+    "chirpDuration",
+];
+
+// One row per line, like a table.
+#[rustfmt::skip]
+pub static VARIABLES: [Variable<Quantity>; 12] = [
+    Variable {
+        vr: 1,
+        name: "delta",
+        ty: Type::Real { unit: "rad", display_unit: DEG, min: None },
+        causality: Causality::Output,
+        variability: Variability::Continuous,
+        description: "Front wheel steer angle, positive to the left: offset + step + ramp + sine + sweep, each from startTime; \
+                      at a communication point t exactly its value at t",
+        depends_on: ALL_PARAMETERS,
+        key: Q::Delta,
+    },
+    angle(100, "offset", Q::Offset, "Constant added for all time, before startTime too"),
+    parameter(101, "startTime", "s", Q::StartTime, "Time at which the step, ramp, sine and sweep begin (each is 0 before)"),
+    angle(102, "stepAmplitude", Q::StepAmplitude, "Step: this value from startTime on (0: no step)"),
+    angle(103, "rampAmplitude", Q::RampAmplitude, "Ramp: rises linearly from 0 at startTime to this value at startTime + rampDuration, then holds (0: no ramp)"),
+    non_negative(parameter(104, "rampDuration", "s", Q::RampDuration, "Ramp: time to reach rampAmplitude (> 0); the steer rate is rampAmplitude / rampDuration")),
+    angle(105, "sineAmplitude", Q::SineAmplitude, "Sine: sineAmplitude sin(2 pi sineFrequency (t - startTime)) from startTime on (0: no sine)"),
+    non_negative(parameter(106, "sineFrequency", "Hz", Q::SineFrequency, "Sine: frequency")),
+    angle(107, "chirpAmplitude", Q::ChirpAmplitude, "Linear sine sweep: amplitude (0: no sweep)"),
+    non_negative(parameter(108, "chirpStartFrequency", "Hz", Q::ChirpStartFrequency, "Linear sine sweep: frequency at startTime")),
+    non_negative(parameter(109, "chirpEndFrequency", "Hz", Q::ChirpEndFrequency, "Linear sine sweep: frequency reached at startTime + chirpDuration and held afterwards")),
+    non_negative(parameter(110, "chirpDuration", "s", Q::ChirpDuration, "Linear sine sweep: time in which the frequency runs from chirpStartFrequency to chirpEndFrequency (> 0)")),
+];
+
+const RAD_TO_DEG: f64 = 180.0 / PI;
+
+/// SI units with their exponents of kg, m, s, A, K, mol, cd, rad, and display units.
+pub static UNITS: [Unit; 3] = [
+    Unit { name: "rad", base: [0, 0, 0, 0, 0, 0, 0, 1], display: &[("deg", RAD_TO_DEG)] },
+    Unit { name: "s", base: [0, 0, 1, 0, 0, 0, 0, 0], display: &[] },
+    Unit { name: "Hz", base: [0, 0, -1, 0, 0, 0, 0, 0], display: &[] },
+];
