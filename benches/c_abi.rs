@@ -63,6 +63,12 @@ struct Api {
     set_state: Fp<fmi2SetFMUstateTYPE>,
     free_state: Fp<fmi2FreeFMUstateTYPE>,
     get_version: Fp<fmi2GetVersionTYPE>,
+    new_discrete_states: Fp<fmi2NewDiscreteStatesTYPE>,
+    enter_continuous_time: Fp<fmi2EnterContinuousTimeModeTYPE>,
+    set_time: Fp<fmi2SetTimeTYPE>,
+    set_states: Fp<fmi2SetContinuousStatesTYPE>,
+    get_derivatives: Fp<fmi2GetDerivativesTYPE>,
+    directional: Fp<fmi2GetDirectionalDerivativeTYPE>,
     _lib: Library,
 }
 
@@ -92,6 +98,12 @@ impl Api {
             set_state: sym!(lib, fmi2SetFMUstate, fmi2SetFMUstateTYPE),
             free_state: sym!(lib, fmi2FreeFMUstate, fmi2FreeFMUstateTYPE),
             get_version: sym!(lib, fmi2GetVersion, fmi2GetVersionTYPE),
+            new_discrete_states: sym!(lib, fmi2NewDiscreteStates, fmi2NewDiscreteStatesTYPE),
+            enter_continuous_time: sym!(lib, fmi2EnterContinuousTimeMode, fmi2EnterContinuousTimeModeTYPE),
+            set_time: sym!(lib, fmi2SetTime, fmi2SetTimeTYPE),
+            set_states: sym!(lib, fmi2SetContinuousStates, fmi2SetContinuousStatesTYPE),
+            get_derivatives: sym!(lib, fmi2GetDerivatives, fmi2GetDerivativesTYPE),
+            directional: sym!(lib, fmi2GetDirectionalDerivative, fmi2GetDirectionalDerivativeTYPE),
             _lib: lib,
         }
     }
@@ -181,10 +193,25 @@ impl Drop for Instance<'_> {
 
 /// fmi2Instantiate through fmi2ExitInitializationMode, logging off, from t = 0, no stop time.
 fn initialized<'a>(api: &'a Api, setup: &Setup, delta: f64) -> Instance<'a> {
+    initialized_as(api, setup, delta, fmi2Type_fmi2CoSimulation)
+}
+
+/// A Model Exchange instance through its first event iteration, in Continuous-Time Mode.
+fn continuous_time<'a>(api: &'a Api, setup: &Setup, delta: f64) -> Instance<'a> {
+    let f = initialized_as(api, setup, delta, fmi2Type_fmi2ModelExchange);
+    unsafe {
+        let mut info: fmi2EventInfo = std::mem::zeroed();
+        check("fmi2NewDiscreteStates", (api.new_discrete_states)(f.c, &mut info));
+        check("fmi2EnterContinuousTimeMode", (api.enter_continuous_time)(f.c));
+    }
+    f
+}
+
+fn initialized_as<'a>(api: &'a Api, setup: &Setup, delta: f64, fmu_type: fmi2Type) -> Instance<'a> {
     unsafe {
         let c = (api.instantiate)(
             setup.name.as_ptr(),
-            fmi2Type_fmi2CoSimulation,
+            fmu_type,
             setup.guid.as_ptr(),
             setup.resources.as_ptr(),
             &setup.callbacks,
@@ -475,6 +502,28 @@ fn benches(r: &mut Runner, api: &Api, setup: &Setup) {
             check("fmi2DoStep", (api.do_step)(f.c, t, h, 1));
             t += h;
             k = if k + 1 == speeds.len() { 0 } else { k + 1 };
+        }, || {});
+    }
+
+    // (6) What a Modelica tool's solver calls: one right-hand side, and the full Jacobian.
+    {
+        let f = continuous_time(api, setup, DELTA);
+        let (mut t, mut x, mut dx) = (0.0, [0.1, 0.05, -0.02, 0.01], [0.0; 4]);
+        r.bench("me_rhs", "(6) ME: SetTime + SetContinuousStates + GetDerivatives", Target::None, 1 << 20, || unsafe {
+            check("fmi2SetTime", (api.set_time)(f.c, t));
+            check("fmi2SetContinuousStates", (api.set_states)(f.c, x.as_ptr(), 4));
+            check("fmi2GetDerivatives", (api.get_derivatives)(f.c, dx.as_mut_ptr(), 4));
+            x[0] = black_box(dx[0]) * 1e-6 + 0.1;
+            t += 1e-6;
+        }, || {});
+        let derivatives = [vr("der(vy)"), vr("der(yawRate)"), vr("der(packRate)"), vr("der(packAngle)")];
+        let knowns = [vr("vy"), vr("yawRate"), vr("packRate"), vr("packAngle"), vr("delta"), vr("vx")];
+        let mut column = [0.0; 4];
+        r.bench("me_jacobian", "(6) ME: full 4x6 Jacobian, 6 fmi2GetDirectionalDerivative calls", Target::None, 1 << 16, || unsafe {
+            for k in &knowns {
+                check("fmi2GetDirectionalDerivative", (api.directional)(f.c, derivatives.as_ptr(), 4, k, 1, &1.0, column.as_mut_ptr()));
+                black_box(&column);
+            }
         }, || {});
     }
 

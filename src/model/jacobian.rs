@@ -2,7 +2,7 @@
 //! state and the two inputs, from the model's matrices: what an implicit solver of a Modelica
 //! tool or a linearising master asks for, without the noise of finite differences.
 
-use super::linear::{continuous_system_speed_slope, slip_speed, PSIB, R, RB, VY};
+use super::linear::{slip_speed, PSIB, R, RB, VY};
 use super::{Chassis, Inputs, ModelError, State};
 
 /// The partial derivatives of one quantity at the current state and inputs.
@@ -36,13 +36,10 @@ impl Chassis {
     /// Of dx_i/dt = (A x + B delta)_i: row i of A, B_i, and (dA/dvx x + dB/dvx delta)_i.
     pub fn derivative_gradient(&mut self, i: usize, inputs: Inputs) -> Result<Gradient, ModelError> {
         let x = self.x;
-        let slope = continuous_system_speed_slope(&self.params, inputs.vx).ok_or(ModelError::SingularMassMatrix)?;
+        let slope = self.system_speed_slope(inputs.vx)?;
+        let vx = slope.a.row(i).transpose().dot(&x) + slope.b[i] * inputs.delta;
         let sys = self.system(inputs.vx)?;
-        Ok(Gradient {
-            x: sys.a.row(i).transpose(),
-            delta: sys.b[i],
-            vx: slope.a.row(i).transpose().dot(&x) + slope.b[i] * inputs.delta,
-        })
+        Ok(Gradient { x: sys.a.row(i).transpose(), delta: sys.b[i], vx })
     }
 
     /// Of ay = dvy/dt + vx r.
@@ -154,5 +151,16 @@ mod tests {
                 assert_close(c.pack_moment_gradient(), numeric(&c, inputs, &|c, _| c.pack_moment()), "pack moment");
             }
         }
+    }
+
+    #[test]
+    fn a_parameter_change_refreshes_the_cached_speed_slope() {
+        let inputs = Inputs { delta: 0.02, vx: 20.0 };
+        let mut c = Chassis::new(Params::default());
+        c.set_state(State::new(0.4, 0.15, -0.08, 0.03));
+        c.derivative_gradient(0, inputs).unwrap();
+        c.set_params(Params { e1: 0.3, m: 1800.0, ..Params::default() });
+        let g = c.derivative_gradient(0, inputs).unwrap();
+        assert_close(g, numeric(&c, inputs, &|c, i2| c.derivatives(i2).unwrap()[0]), "after set_params");
     }
 }

@@ -54,12 +54,14 @@ pub struct Chassis {
     x: State,
     continuous: Option<(f64, ContinuousSystem)>,
     discrete: Option<(f64, f64, DiscreteSystem)>,
+    /// dA/dvx and dB/dvx: a solver asks for the Jacobian many times at one speed.
+    speed_slope: Option<(f64, ContinuousSystem)>,
 }
 
 impl Chassis {
     /// A chassis running straight: every state zero.
     pub fn new(params: Params) -> Self {
-        Chassis { params, x: State::zeros(), continuous: None, discrete: None }
+        Chassis { params, x: State::zeros(), continuous: None, discrete: None, speed_slope: None }
     }
 
     pub fn params(&self) -> &Params {
@@ -71,6 +73,7 @@ impl Chassis {
         self.params = params;
         self.continuous = None;
         self.discrete = None;
+        self.speed_slope = None;
     }
 
     pub fn state(&self) -> &State {
@@ -98,6 +101,15 @@ impl Chassis {
         let sys = continuous_system(&self.params, vx).ok_or(ModelError::SingularMassMatrix)?;
         self.continuous = Some((vx, sys));
         Ok(())
+    }
+
+    /// dA/dvx and dB/dvx at speed `vx`, from the cache when vx has not changed.
+    pub fn system_speed_slope(&mut self, vx: f64) -> Result<&ContinuousSystem, ModelError> {
+        if !matches!(self.speed_slope, Some((v, _)) if v == vx) {
+            let slope = continuous_system_speed_slope(&self.params, vx).ok_or(ModelError::SingularMassMatrix)?;
+            self.speed_slope = Some((vx, slope));
+        }
+        Ok(&self.speed_slope.as_ref().expect("filled above").1)
     }
 
     /// dx/dt with the given inputs.
