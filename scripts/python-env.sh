@@ -4,6 +4,11 @@
 #
 #     "$(scripts/python-env.sh)" -m pytest tests/python
 #
+# `scripts/python-env.sh build` does the same for the build tools of the shipped binary
+# (cargo-zigbuild and zig): .venv-build from scripts/requirements-build.txt. A venv of its own,
+# so that `cargo xtask fmu` needs none of the test packages, and a change to either
+# requirements file rebuilds or updates only its own venv.
+#
 # Idempotent and quiet when nothing is to do: a stamp inside .venv holds a hash of
 # requirements.txt and of the interpreter's version; when it matches, the script only prints
 # the path. Progress goes to stderr, so stdout carries the path alone.
@@ -11,8 +16,11 @@
 set -euo pipefail
 
 repo_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-venv="$repo_root/.venv"
-requirements="$repo_root/tests/python/requirements.txt"
+case "${1:-tests}" in
+    tests) venv="$repo_root/.venv"; requirements="$repo_root/tests/python/requirements.txt" ;;
+    build) venv="$repo_root/.venv-build"; requirements="$repo_root/scripts/requirements-build.txt" ;;
+    *) echo "python-env: usage: $0 [tests|build]" >&2; exit 2 ;;
+esac
 stamp="$venv/.requirements.sha256"
 python="${PYTHON:-python3}"
 
