@@ -80,20 +80,11 @@ fn c_header_prototypes_agree_with_the_official_fmi2_functions_h() {
     assert!(status.success(), "the C header disagrees with fmi2Functions.h");
 }
 
-/// The functions FMI 2.0 defines for a Co-Simulation FMU (common and co-simulation).
-const STANDARD_FUNCTIONS: [&str; 44] = [
-    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate", "fmi2FreeInstance",
-    "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset",
-    "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger",
-    "fmi2SetBoolean", "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate", "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives", "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus",
-    "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus", "fmi2GetStringStatus",
-    // Model Exchange
-    "fmi2EnterEventMode", "fmi2NewDiscreteStates", "fmi2EnterContinuousTimeMode", "fmi2CompletedIntegratorStep",
-    "fmi2SetTime", "fmi2SetContinuousStates", "fmi2GetDerivatives", "fmi2GetEventIndicators", "fmi2GetContinuousStates",
-    "fmi2GetNominalsOfContinuousStates",
-];
+/// The standard's function names (the Model Exchange ones too: every FMU of the workspace
+/// exports the same 44).
+#[path = "support/fmi2_functions.rs"]
+mod fmi2_functions;
+use fmi2_functions::STANDARD_FUNCTIONS;
 
 fn fmu_path() -> PathBuf {
     let path = std::env::var_os("FMU_PATH").map(PathBuf::from).unwrap_or_else(|| repo().join("fmus/OscillatablePackChassis.fmu"));

@@ -20,24 +20,11 @@ fn committed_model_description_is_the_generated_one() {
     );
 }
 
-/// The functions every FMU of this workspace exports (fmi2-export/src/exports.rs): FMI 2.0's
-/// common and Co-Simulation functions, and those of Model Exchange, which the generator does not
-/// offer (it has no continuous states: its model description has no ModelExchange element, and
-/// fmi2Instantiate refuses fmi2ModelExchange).
-#[rustfmt::skip]
-const STANDARD_FUNCTIONS: [&str; 44] = [
-    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate", "fmi2FreeInstance",
-    "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset",
-    "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger",
-    "fmi2SetBoolean", "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate", "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives", "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus",
-    "fmi2GetRealStatus", "fmi2GetIntegerStatus", "fmi2GetBooleanStatus", "fmi2GetStringStatus",
-    // Model Exchange
-    "fmi2EnterEventMode", "fmi2NewDiscreteStates", "fmi2EnterContinuousTimeMode", "fmi2CompletedIntegratorStep",
-    "fmi2SetTime", "fmi2SetContinuousStates", "fmi2GetDerivatives", "fmi2GetEventIndicators", "fmi2GetContinuousStates",
-    "fmi2GetNominalsOfContinuousStates",
-];
+/// The standard's function names (the Model Exchange ones too: every FMU of the workspace
+/// exports the same 44).
+#[path = "../../tests/support/fmi2_functions.rs"]
+mod fmi2_functions;
+use fmi2_functions::STANDARD_FUNCTIONS;
 
 /// $STEERING_FMU_PATH, else fmus/SteeringGenerator.fmu of the repository.
 fn fmu_path() -> PathBuf {
