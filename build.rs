@@ -14,8 +14,9 @@ fn main() {
         .generate()
         .expect("cbindgen reads fmi2-export/src/exports.rs")
         .write_to_file(&out);
-    // fmi-sys links a small C logger (callback_log) that would otherwise be exported from
-    // the FMU next to the fmi2 functions: keep every symbol from static archives local.
+    // fmi-sys defines a #[no_mangle] logger (callback_log) that would otherwise be exported
+    // from the FMU next to the fmi2 functions: keep every symbol of static archives local.
+    // (zig cc refuses this flag; the glibc 2.17 build does its work in xtask's link shim.)
     println!("cargo:rustc-cdylib-link-arg=-Wl,--exclude-libs,ALL");
     // The tests' C logger shim: built here, linked only by the tests that name it.
     cc::Build::new().file(crate_dir.join("tests/support/capture_logger.c")).cargo_metadata(false).compile("fmu_test_logger");

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="OscillatablePackChassis" guid="{db10ea7a-1687-281f-f88c-a20b9a90a7eb}" description="Linear single-track chassis of an electric vehicle whose battery pack swings in yaw on a vertical bearing held by two spring-dampers (Tian, Hu, Gao, Ding, Chen); packLocked gives the conventional chassis" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="OscillatablePackChassis" guid="{0c5332fb-6757-8e5e-4d54-a82de068e7d3}" description="Linear single-track chassis of an electric vehicle whose battery pack swings in yaw on a vertical bearing held by two spring-dampers (Tian, Hu, Gao, Ding, Chen); packLocked gives the conventional chassis" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="OscillatablePackChassis" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="OscillatablePackChassis" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -67,8 +67,8 @@
     </Unit>
   </UnitDefinitions>
   <LogCategories>
-    <Category name="logEvents" description="Events: excursions out of and back into the model's range of validity"/>
-    <Category name="logStatusWarning" description="Calls that return fmi2Warning, and warnings about the model's validity"/>
+    <Category name="logEvents" description="Events the model reports, such as leaving and re-entering its range of validity"/>
+    <Category name="logStatusWarning" description="Calls that return fmi2Warning, and the model's warnings"/>
     <Category name="logStatusDiscard" description="Calls that return fmi2Discard"/>
     <Category name="logStatusError" description="Calls that return fmi2Error, with the reason"/>
     <Category name="logStatusFatal" description="Calls that return fmi2Fatal, with the reason"/>

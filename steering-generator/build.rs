@@ -1,8 +1,9 @@
 //! Link arguments of the FMU binary.
 
 fn main() {
-    // fmi-sys links a small C logger (callback_log) that would otherwise be exported from the
-    // FMU next to the fmi2 functions: keep every symbol from static archives local.
+    // fmi-sys defines a #[no_mangle] logger (callback_log) that would otherwise be exported
+    // from the FMU next to the fmi2 functions: keep every symbol of static archives local.
+    // (zig cc refuses this flag; the glibc 2.17 build does its work in xtask's link shim.)
     println!("cargo:rustc-cdylib-link-arg=-Wl,--exclude-libs,ALL");
     println!("cargo:rerun-if-changed=build.rs");
 }

@@ -11,7 +11,7 @@
 //! pub mod exports;
 //! ```
 //!
-//! so that every FMU built on this layer exports exactly the same 34 functions, each one line
+//! so that every FMU built on this layer exports exactly the same 44 functions, each one line
 //! into [`guard`].
 
 pub mod description;

@@ -10,8 +10,8 @@ pub struct CategoryInfo {
 
 /// Declared categories; the index is a `Category`'s discriminant.
 pub const CATEGORIES: [CategoryInfo; 6] = [
-    CategoryInfo { name: "logEvents", description: "Events: excursions out of and back into the model's range of validity" },
-    CategoryInfo { name: "logStatusWarning", description: "Calls that return fmi2Warning, and warnings about the model's validity" },
+    CategoryInfo { name: "logEvents", description: "Events the model reports, such as leaving and re-entering its range of validity" },
+    CategoryInfo { name: "logStatusWarning", description: "Calls that return fmi2Warning, and the model's warnings" },
     CategoryInfo { name: "logStatusDiscard", description: "Calls that return fmi2Discard" },
     CategoryInfo { name: "logStatusError", description: "Calls that return fmi2Error, with the reason" },
     CategoryInfo { name: "logStatusFatal", description: "Calls that return fmi2Fatal, with the reason" },

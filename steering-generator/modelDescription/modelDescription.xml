@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SteeringGenerator" guid="{7bb3c119-92b1-3f60-21ad-bac4d3308ed3}" description="Steering signal generator: front wheel steer angle delta as a step, ramp, sine or linear sine sweep (or a sum of them) from startTime, plus an offset; exact at every communication point" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SteeringGenerator" guid="{d6abb24c-9229-4e21-5b21-f94f5d62d879}" description="Steering signal generator: front wheel steer angle delta as a step, ramp, sine or linear sine sweep (or a sum of them) from startTime, plus an offset; exact at every communication point" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SteeringGenerator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -14,8 +14,8 @@
     </Unit>
   </UnitDefinitions>
   <LogCategories>
-    <Category name="logEvents" description="Events: excursions out of and back into the model's range of validity"/>
-    <Category name="logStatusWarning" description="Calls that return fmi2Warning, and warnings about the model's validity"/>
+    <Category name="logEvents" description="Events the model reports, such as leaving and re-entering its range of validity"/>
+    <Category name="logStatusWarning" description="Calls that return fmi2Warning, and the model's warnings"/>
     <Category name="logStatusDiscard" description="Calls that return fmi2Discard"/>
     <Category name="logStatusError" description="Calls that return fmi2Error, with the reason"/>
     <Category name="logStatusFatal" description="Calls that return fmi2Fatal, with the reason"/>
