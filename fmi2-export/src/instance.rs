@@ -312,6 +312,7 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
         }
         self.start_time = start;
         self.time = start;
+        self.model.set_start_time(start);
         // stopTime = +inf is no stop time; kept as such, a state with it serializes and reads back.
         self.stop_time = stop.filter(|s| s.is_finite());
         Ok(Status::Ok)

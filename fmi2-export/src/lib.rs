@@ -143,6 +143,10 @@ pub trait FmuModel: Clone + 'static {
     fn get(&mut self, key: Self::Key) -> Result<Value, String>;
     /// Sets a variable; refuses a value that can never be valid (NaN, negative speed).
     fn set(&mut self, key: Self::Key, value: Value) -> Result<(), String>;
+    /// The experiment starts at `start_time` (fmi2SetupExperiment), for a model whose outputs
+    /// depend on time; others ignore it.
+    fn set_start_time(&mut self, _start_time: f64) {}
+
     /// Checks the whole parameter set; called when initialization ends and after a tunable
     /// parameter changes during the simulation.
     fn validate(&self) -> Result<(), String>;

@@ -12,9 +12,8 @@ pub struct GeneratorFmu {
     signal: Signal,
     /// The last communication point: where the last step ended. `delta` is the signal there,
     /// so a master that reads it after stepping to t gets exactly f(t), not a value held from
-    /// the start of the step. Before the first step it is 0: the model is not told the
-    /// experiment's start time (FmuModel has no hook for fmi2SetupExperiment), so with a start
-    /// time other than 0 the value read during initialization is f(0).
+    /// the start of the step. Before the first step it is the experiment's start time, so the
+    /// value read during initialization is f(startTime of fmi2SetupExperiment).
     time: f64,
 }
 
@@ -112,6 +111,10 @@ impl FmuModel for GeneratorFmu {
         } else {
             Err(problems.join("; "))
         }
+    }
+
+    fn set_start_time(&mut self, start_time: f64) {
+        self.time = start_time;
     }
 
     fn do_step(&mut self, time: f64, h: f64, _notify: &mut dyn FnMut(Notice)) -> Result<(), String> {

@@ -310,6 +310,24 @@ def test_generator_output_is_the_closed_form_at_each_communication_point(
     assert np.ptp(values) > 0.5 * DEG  # the signal moved
 
 
+@pytest.mark.parametrize("start_time", [0.0, 0.7, 2.0])
+def test_generator_starts_from_the_experiment_start_time(steering_fmu_file, steering_dir, steering_defaults, start_time):
+    """An experiment that starts at t0 (fmi2SetupExperiment) reads f(t0) during initialization
+    and after its first step f(t0 + h): a step at 1 s is off before it and on from it."""
+    parameters = {"stepAmplitude": DEG, "startTime": 1.0, "sineAmplitude": 0.3 * DEG, "sineFrequency": 0.5}
+    p = {**steering_defaults, **parameters}
+    slave = Slave(steering_fmu_file, steering_dir, "late start")
+    try:
+        slave.start(start_time, parameters)
+        assert slave.get(["delta"])[0] == pytest.approx(steering(p, start_time), abs=1e-15)
+        slave.fmu.doStep(currentCommunicationPoint=start_time, communicationStepSize=0.01)
+        assert slave.get(["delta"])[0] == pytest.approx(steering(p, start_time + 0.01), abs=1e-15)
+    finally:
+        slave.close()
+    assert (steering(p, start_time) != 0.0) == (start_time >= 1.0)
+
+
+
 @pytest.mark.parametrize("name", list(EXPERIMENTS))
 def test_libcosim_equals_the_chassis_alone_fed_the_held_steering(
     name, build_ssp, chassis_dir, fmu_file, steering_defaults
