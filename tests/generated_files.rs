@@ -80,11 +80,8 @@ fn c_header_prototypes_agree_with_the_official_fmi2_functions_h() {
     assert!(status.success(), "the C header disagrees with fmi2Functions.h");
 }
 
-/// The standard's function names (the Model Exchange ones too: every FMU of the workspace
-/// exports the same 44).
-#[path = "support/fmi2_functions.rs"]
-mod fmi2_functions;
-use fmi2_functions::STANDARD_FUNCTIONS;
+#[path = "support/packaged_fmu.rs"]
+mod packaged_fmu;
 
 fn fmu_path() -> PathBuf {
     let path = std::env::var_os("FMU_PATH").map(PathBuf::from).unwrap_or_else(|| repo().join("fmus/OscillatablePackChassis.fmu"));
@@ -92,28 +89,13 @@ fn fmu_path() -> PathBuf {
     path
 }
 
-/// Reads one file of the packaged FMU.
 fn fmu_entry(name: &str) -> Vec<u8> {
-    let mut archive = zip::ZipArchive::new(std::fs::File::open(fmu_path()).unwrap()).expect("the FMU is a zip archive");
-    let mut entry = archive.by_name(name).unwrap_or_else(|_| panic!("the FMU has no {name}"));
-    let mut bytes = Vec::new();
-    std::io::Read::read_to_end(&mut entry, &mut bytes).unwrap();
-    bytes
+    packaged_fmu::entry(&fmu_path(), name)
 }
 
 #[test]
 fn packaged_binary_exports_exactly_the_standard_functions() {
-    let so = std::env::temp_dir().join(format!("opc-exports-{}.so", std::process::id()));
-    std::fs::write(&so, fmu_entry("binaries/linux64/OscillatablePackChassis.so")).unwrap();
-    let out = Command::new("nm").args(["-D", "--defined-only", "--format=posix"]).arg(&so).output().expect("nm runs");
-    let mut exported: Vec<String> = String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .filter_map(|l| l.split_whitespace().next().map(str::to_owned))
-        .collect();
-    exported.sort();
-    let mut expected: Vec<String> = STANDARD_FUNCTIONS.iter().map(|s| s.to_string()).collect();
-    expected.sort();
-    assert_eq!(exported, expected);
+    packaged_fmu::assert_exports_exactly_the_standard_functions(&fmu_entry("binaries/linux64/OscillatablePackChassis.so"));
 }
 
 #[test]

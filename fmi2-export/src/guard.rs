@@ -226,7 +226,7 @@ pub unsafe fn simple<M: FmuModel>(c: fmi2Component, func: Func) -> fmi2Status {
 pub unsafe fn get_real<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *mut fmi2Real) -> fmi2Status {
     call::<M>(c, Func::GetValues, |i| {
         let (vr, value) = (slice(vr, n, "vr")?, slice_mut(value, n, "value")?);
-        i.get(REAL, vr, value, |v| match v {
+        i.get(ANY_REAL, vr, value, |v| match v {
             Value::Real(x) => Some(x),
             Value::Boolean(_) => None,
         })
@@ -248,7 +248,7 @@ pub unsafe fn get_boolean<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueRef
 /// # Safety
 /// As `call`; `vr` and `value` hold `n` elements.
 pub unsafe fn set_real<M: FmuModel>(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, value: *const fmi2Real) -> fmi2Status {
-    call::<M>(c, Func::SetValues, |i| i.set(REAL, slice(vr, n, "vr")?, slice(value, n, "value")?, Value::Real))
+    call::<M>(c, Func::SetValues, |i| i.set(ANY_REAL, slice(vr, n, "vr")?, slice(value, n, "value")?, Value::Real))
 }
 
 /// # Safety
@@ -270,8 +270,6 @@ pub unsafe fn no_such_type<M: FmuModel>(c: fmi2Component, func: Func, vr: *const
         Some(vr) => Err(format!("value reference {vr} is not a {type_name} variable: this FMU has none")),
     })
 }
-
-const REAL: Type = ANY_REAL;
 
 /// # Safety
 /// As `call`.
