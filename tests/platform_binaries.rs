@@ -4,15 +4,14 @@
 //! platform's system libraries only, and the binary is for the right machine and OS version.
 //! The macOS binary cannot run here, so these checks are all there is for it.
 //!
-//! And the numbers: the step and sine steer of platform-tests/src/steer_driver.rs through the
-//! win64 and aarch64 binaries (run under wine and qemu) agree with the linux64 binary to 1e-12
-//! relative.
+//! And the numbers: platform-tests/src/fmu_driver.rs through the win64 and aarch64 binaries
+//! (run under wine and qemu) agrees with the linux64 binary to 1e-12 relative.
 //!
-//! Ignored in a plain `cargo test`, whose FMU has the linux64 binary only: `cargo xtask test`
-//! builds the chassis's win64 and aarch64 binaries and runs these with `--include-ignored`
-//! (skipping the darwin64 ones), `cargo xtask test-platforms` every FMU on every platform.
-//! DIST_FMU (default fmus/OscillatablePackChassis.fmu) and DIST_MODEL_IDENTIFIER choose the
-//! FMU; PLATFORM_NUMBERS is the folder of the driver's outputs, one `<platform>.txt` each.
+//! Ignored in a plain `cargo test`, whose FMU has the linux64 binary only: `cargo xtask
+//! test-platforms` (a step of `cargo xtask test`) builds every FMU's binaries of every platform
+//! and runs these with `--include-ignored` on each FMU. DIST_FMU (default
+//! fmus/OscillatablePackChassis.fmu) and DIST_MODEL_IDENTIFIER choose the FMU;
+//! PLATFORM_NUMBERS is the folder of the driver's outputs for it, one `<platform>.txt` each.
 
 #[path = "support/packaged_fmu.rs"]
 #[allow(dead_code)] // its nm-based export check is linux64's; this file reads the exports itself
@@ -265,9 +264,12 @@ fn numbers(platform: &str) -> Vec<(String, Vec<f64>)> {
 
 #[test]
 #[ignore = "needs cargo xtask test-platforms"]
-fn step_and_sine_steer_agree_with_linux64_on_every_runnable_platform() {
+fn driver_outputs_agree_with_linux64_on_every_runnable_platform() {
     let reference = numbers("linux64");
-    assert!(reference.iter().any(|(s, _)| s == "step") && reference.iter().any(|(s, _)| s == "sine"));
+    // Outputs that never move would agree with those of any binary that loads.
+    assert!(!reference.is_empty(), "linux64: no communication points");
+    let moves = |c: usize| reference.iter().any(|(_, v)| v[c] != reference[0].1[c]);
+    assert!((0..reference[0].1.len()).any(moves), "linux64: no output moves in any scenario");
     for platform in ["win64", AARCH64_LINUX] {
         let other = numbers(platform);
         assert_eq!(other.len(), reference.len(), "{platform}: a different number of communication points");
@@ -286,7 +288,8 @@ fn step_and_sine_steer_agree_with_linux64_on_every_runnable_platform() {
             }
         }
         println!(
-            "{platform}: {count} numbers, {identical} bit-identical to linux64, largest relative difference {worst:e}"
+            "{} {platform}: {count} numbers, {identical} bit-identical to linux64, largest relative difference {worst:e}",
+            identifier()
         );
     }
 }

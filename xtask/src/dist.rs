@@ -160,15 +160,17 @@ fn cargo_for(platform: &Platform, program: Option<&Path>) -> Command {
     cmd
 }
 
-/// The std that is built when rustup has none for the target. Always with `test`, also for the
-/// FMU's library, which does not need it: a different set of std crates gives every dependency
-/// of the workspace a different hash, so the test programs would compile them all a second
-/// time (measured for win64: nalgebra, simba, quick-xml... rebuilt; std itself was reused).
+/// The std that is built when rustup has none for the target. With `test` on the platforms
+/// that run here, also for the FMU's library, which does not need it: a different set of std
+/// crates gives every dependency of the workspace a different hash, so the test programs would
+/// compile them all a second time (measured for win64: nalgebra, simba, quick-xml... rebuilt;
+/// std itself was reused). macOS has no test programs, so its std is built without.
 fn build_std_args(platform: &Platform) -> Vec<String> {
     if rustup_has(platform.triple) {
         return Vec::new();
     }
-    vec!["-Zbuild-std=std,panic_unwind,test".to_owned()]
+    let crates = if platform.macos.is_some() { "std,panic_unwind" } else { "std,panic_unwind,test" };
+    vec![format!("-Zbuild-std={crates}")]
 }
 
 fn env_name(triple: &str) -> String {
@@ -176,7 +178,7 @@ fn env_name(triple: &str) -> String {
 }
 
 /// The settings every build of `platform` needs, for `cargo build` and `cargo test` alike.
-fn configure(cmd: &mut Command, platform: &Platform, profile: Profile) -> Result {
+fn configure(cmd: &mut Command, platform: &Platform) -> Result {
     let target = env_name(platform.triple);
     let exe = std::env::current_exe().map_err(|e| format!("cannot find the xtask binary: {e}"))?;
     match platform.linker {
@@ -204,8 +206,11 @@ fn configure(cmd: &mut Command, platform: &Platform, profile: Profile) -> Result
                 cmd.env(DIST_LINK_SHIM, LD64_VAR)
                     .env(LD64_VAR, ld64_lld()?)
                     .env(DARWIN_LIBC_VAR, darwin_libc)
-                    // Debian's rustc has no rust-objcopy, which stripping on Apple targets runs.
-                    .env(format!("CARGO_PROFILE_{}_STRIP", profile.name().to_uppercase()), "false");
+                    // Debian's rustc has no rust-objcopy, which stripping on Apple targets
+                    // runs. In the target's flags, not the profile's `strip`: that applies to
+                    // the host's build scripts and proc macros too, which were then compiled
+                    // once more (bindgen, syn, serde_derive...) for the darwin builds alone.
+                    .env(format!("CARGO_TARGET_{target}_RUSTFLAGS"), "-Cstrip=none");
             } else {
                 // ELF: main.rs's shim, exactly as for the linux64 binary.
                 cmd.env(super::LINK_SHIM, real);
@@ -249,7 +254,7 @@ fn cargo_build(platform: &Platform, subcommand: &str, profile: Profile) -> Resul
         .arg(root().join("Cargo.toml"))
         .arg("--target-dir")
         .arg(target_dir());
-    configure(&mut cmd, platform, profile)?;
+    configure(&mut cmd, platform)?;
     Ok(cmd)
 }
 
@@ -390,10 +395,8 @@ pub fn command(args: &[String], fmus: &[(&str, &str)]) -> Result {
     match args.iter().map(String::as_str).collect::<Vec<_>>()[..] {
         ["dist"] => dist(fmus),
         // On the FMUs that `cargo xtask fmu` (or `test`) left in fmus/: not built again, as
-        // building them rebuilds every library. `test-platforms chassis`: the chassis on the
-        // platforms that run here.
-        ["test-platforms"] => test_packaged(fmus, Scope::All),
-        ["test-platforms", "chassis"] => test_packaged(fmus, Scope::Chassis),
+        // building them rebuilds every library.
+        ["test-platforms"] => test_packaged(fmus),
         ["dist-lib", package, identifier, triple] => {
             let platform = [WIN64, LINUX_AARCH64, DARWIN_X86_64, DARWIN_ARM64]
                 .into_iter()
@@ -403,19 +406,19 @@ pub fn command(args: &[String], fmus: &[(&str, &str)]) -> Result {
             println!("{}", build_libraries(&[(package, identifier)], &platform, Profile::Release)?[0].display());
             Ok(())
         }
-        _ => Err(
-            "usage: cargo xtask dist | dist-lib <package> <model identifier> <target triple> | test-platforms [chassis]"
-                .into(),
-        ),
+        _ => {
+            Err("usage: cargo xtask dist | dist-lib <package> <model identifier> <target triple> | test-platforms"
+                .into())
+        }
     }
 }
 
 /// `test_platforms` on the FMUs in fmus/.
-fn test_packaged(fmus: &[(&str, &str)], scope: Scope) -> Result {
+fn test_packaged(fmus: &[(&str, &str)]) -> Result {
     let packaged: Vec<PathBuf> = fmus.iter().map(|(_, id)| root().join(format!("fmus/{id}.fmu"))).collect();
     match packaged.iter().find(|p| !p.is_file()) {
         Some(missing) => Err(format!("no {}: run cargo xtask fmu first", missing.display())),
-        None => test_platforms(fmus, &packaged, scope),
+        None => test_platforms(fmus, &packaged),
     }
 }
 
@@ -450,35 +453,62 @@ const WINE: &str = "/usr/lib/wine/wine64";
 
 /// The crate of what every runnable platform runs: the C-ABI tests and the driver.
 pub const PLATFORM_TESTS: &str = "platform-tests";
-/// Its driver: the step and sine steer through an FMU binary, printed for comparison.
-const DRIVER: &str = "steer_driver";
+/// Its driver: any FMU's binary through the C ABI, its outputs printed for comparison.
+const DRIVER: &str = "fmu_driver";
 
-/// How much of the platform tests runs.
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-pub enum Scope {
-    /// Every FMU on every platform (`cargo xtask test-platforms`).
-    All,
-    /// The chassis on the platforms that run here, win64 and aarch64 Linux (`cargo xtask
-    /// test-platforms chassis`, and a step of `cargo xtask test`): the cheapest run of every
-    /// runnable platform, 14 CPU-minutes cold (README, Platforms). Each further triple costs
-    /// about as much again: std, the dependencies and the crate are compiled for every one.
-    Chassis,
+/// What the driver does with each FMU (by model identifier): its scenarios, as
+/// platform-tests/src/fmu_driver.rs reads them. Each moves the outputs through their range
+/// (the generator: every signal at once; the path follower: a weaving vehicle at 20 m/s), so
+/// that a platform's arithmetic that differs shows in the numbers.
+fn driver_scenarios(identifier: &str) -> Result<&'static [&'static str]> {
+    Ok(match identifier {
+        "OscillatablePackChassis" => &[
+            // A 0.02 rad step at 0.5 s, 4 s in all: the transient and the steady state.
+            "--scenario",
+            "step",
+            "400",
+            "delta=step:0.02:0.5",
+            // A 0.01 rad sine of 0.7 Hz for 6 s: the pack's resonance region.
+            "--scenario",
+            "sine",
+            "600",
+            "delta=sine:0.01:0.7",
+        ],
+        "SteeringGenerator" => &[
+            "--scenario",
+            "signals",
+            "600",
+            "stepAmplitude=0.02",
+            "rampAmplitude=0.01",
+            "sineAmplitude=0.01",
+            "sineFrequency=0.7",
+            "chirpAmplitude=0.005",
+            "chirpDuration=4",
+            "sineWithDwellAmplitude=1.5",
+        ],
+        "PathFollower" => &[
+            "--scenario",
+            "weave",
+            "600",
+            "x=ramp:20",
+            "vx=20",
+            "y=sine:0.3:0.5",
+            "yaw=sine:0.02:0.5",
+            "yawRate=sine:0.06:0.5",
+        ],
+        other => return Err(format!("dist.rs's driver_scenarios has no scenario for the FMU {other}")),
+    })
 }
 
 /// The platform tests (see the README's platform table), for the FMUs at `packaged` (one per
-/// entry of `fmus`, from `cargo xtask fmu`), as far as `scope` says: copies of them in the
-/// target directory get the other platforms' binaries, built with the `tests` profile (fmus/
-/// stays what `cargo xtask fmu` made); the C-ABI tests compiled for win64 run under wine and
-/// for aarch64 under qemu, the step and sine steer of the driver run through each runnable
-/// binary, and the binary checks run on every FMU copy.
-pub fn test_platforms(fmus: &[(&str, &str)], packaged: &[PathBuf], scope: Scope) -> Result {
+/// entry of `fmus`, from `cargo xtask fmu`): copies of them in the target directory get the
+/// other platforms' binaries, built with the `tests` profile (fmus/ stays what `cargo xtask
+/// fmu` made); the C-ABI tests compiled for win64 run under wine and for aarch64 under qemu,
+/// the driver runs each FMU through each runnable binary, and the binary checks run on every
+/// FMU copy, darwin64's included.
+pub fn test_platforms(fmus: &[(&str, &str)], packaged: &[PathBuf]) -> Result {
     cross_toolchain()?;
     let profile = Profile::Tests;
-    let darwin = scope == Scope::All;
-    let (fmus, packaged) = match scope {
-        Scope::All => (fmus, packaged),
-        Scope::Chassis => (&fmus[..1], &packaged[..1]),
-    };
     let copies = target_dir().join("platform-fmus");
     fs::create_dir_all(&copies).map_err(|e| e.to_string())?;
     let mut paths = Vec::new();
@@ -487,31 +517,45 @@ pub fn test_platforms(fmus: &[(&str, &str)], packaged: &[PathBuf], scope: Scope)
         fs::copy(fmu, &copy).map_err(|e| format!("{} to {}: {e}", fmu.display(), copy.display()))?;
         paths.push(copy);
     }
-    add_platforms(fmus, &paths, profile, darwin)?;
-    let chassis = &paths[0];
-    let numbers = target_dir().join("platform-numbers");
-    fs::create_dir_all(&numbers).map_err(|e| e.to_string())?;
+    add_platforms(fmus, &paths, profile, true)?;
 
+    // Per FMU: its model description, its binaries as the driver loads them, its numbers.
     let extracted = target_dir().join("platform-binaries");
     let _ = fs::remove_dir_all(&extracted);
-    let entry = |folder: &str, ext: &str| -> Result<PathBuf> {
-        let name = format!("binaries/{folder}/{}.{ext}", fmus[0].1);
+    let numbers = target_dir().join("platform-numbers");
+    let _ = fs::remove_dir_all(&numbers);
+    // The FMUs as (copy, model identifier).
+    let tested: Vec<(&PathBuf, &str)> = paths.iter().zip(fmus.iter().map(|f| f.1)).collect();
+    let entry = |(fmu, identifier): (&PathBuf, &str), name: &str| -> Result<PathBuf> {
         let mut archive =
-            zip::ZipArchive::new(fs::File::open(chassis).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
+            zip::ZipArchive::new(fs::File::open(fmu).map_err(|e| e.to_string())?).map_err(|e| e.to_string())?;
         let mut bytes = Vec::new();
         archive
-            .by_name(&name)
+            .by_name(name)
             .map_err(|e| format!("{name}: {e}"))?
             .read_to_end(&mut bytes)
             .map_err(|e| e.to_string())?;
-        let path = extracted.join(folder).join(format!("{}.{ext}", fmus[0].1));
+        let path = extracted.join(identifier).join(name);
         fs::create_dir_all(path.parent().expect("a folder")).map_err(|e| e.to_string())?;
         fs::write(&path, bytes).map_err(|e| e.to_string())?;
         Ok(path)
     };
-    let record = |name: &str, cmd: &mut Command| -> Result {
-        let out = output(cmd)?;
-        fs::write(numbers.join(format!("{name}.txt")), out).map_err(|e| e.to_string())
+    // Runs `driver` (with the runner's words before it, if any) on every FMU's binary of
+    // `folder`, its output in <numbers>/<identifier>/<folder>.txt.
+    let drive = |driver: &[&std::ffi::OsStr], folder: &str, ext: &str, env: &dyn Fn(&mut Command) -> Result| {
+        for &fmu in &tested {
+            let mut cmd = Command::new(driver[0]);
+            cmd.args(&driver[1..])
+                .arg(entry(fmu, &format!("binaries/{folder}/{}.{ext}", fmu.1))?)
+                .arg(entry(fmu, "modelDescription.xml")?)
+                .args(driver_scenarios(fmu.1)?);
+            env(&mut cmd)?;
+            let out = output(&mut cmd)?;
+            let dir = numbers.join(fmu.1);
+            fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+            fs::write(dir.join(format!("{folder}.txt")), out).map_err(|e| e.to_string())?;
+        }
+        Ok::<_, String>(())
     };
 
     // The host's programs (the driver and platform_binaries) with the features of `cargo test
@@ -526,17 +570,17 @@ pub fn test_platforms(fmus: &[(&str, &str)], packaged: &[PathBuf], scope: Scope)
     };
     run(host_tests().args(["--no-run", "--test", "c_abi", "--test", "platform_binaries"]))?;
 
-    // The linux64 numbers: the driver and the FMU's own binary, on this machine.
+    // The linux64 numbers: the driver and the FMUs' own binaries, on this machine.
     let host_driver = target_dir().join(profile.name()).join(DRIVER);
-    record("linux64", Command::new(&host_driver).arg(entry("linux64", "so")?))?;
+    drive(&[host_driver.as_os_str()], "linux64", "so", &|_| Ok(()))?;
 
-    // win64 under wine, aarch64 Linux under qemu: the driver through the packaged binary, then
-    // the C-ABI tests. Both from platform-tests/, whose dependencies are only what they need:
-    // the root crate's dev-dependencies are never compiled for these triples. c_abi and
+    // win64 under wine, aarch64 Linux under qemu: the driver through every packaged binary,
+    // then the C-ABI tests. Both from platform-tests/, whose dependencies are only what they
+    // need: the root crate's dev-dependencies are never compiled for these triples. c_abi and
     // unwinding in one cargo run, both with the panic hook (c_abi never steers at its
     // trigger), so the chassis is compiled once for the tests and the driver; the packaged
-    // binary has no hook. The aarch64 test programs link against the cross glibc (not zig's
-    // 2.17 stubs), whose loader the qemu runner starts.
+    // binaries have no hook. The aarch64 test programs link against the cross glibc (not
+    // zig's 2.17 stubs), whose loader the qemu runner starts.
     let hook = ["-p", PLATFORM_TESTS, "--features", "panic-hook"];
     for platform in [WIN64, aarch64_test_platform()] {
         let mut driver = cargo_build(&platform, "build", profile)?;
@@ -544,11 +588,9 @@ pub fn test_platforms(fmus: &[(&str, &str)], packaged: &[PathBuf], scope: Scope)
         run_build(&mut driver)?;
         let exe = if platform.extension == "dll" { format!("{DRIVER}.exe") } else { DRIVER.to_owned() };
         let driver = target_dir().join(platform.triple).join(profile.name()).join(exe);
-        let (program, runner_args) = runner(&platform).split_once(' ').unwrap_or((runner(&platform), ""));
-        let mut cmd = Command::new(program);
-        cmd.args(runner_args.split_whitespace()).arg(driver).arg(entry(platform.folder, platform.extension)?);
-        emulator_env(&platform, &mut cmd)?;
-        record(platform.folder, &mut cmd)?;
+        let mut words: Vec<&std::ffi::OsStr> = runner(&platform).split_whitespace().map(std::ffi::OsStr::new).collect();
+        words.push(driver.as_os_str());
+        drive(&words, platform.folder, platform.extension, &|cmd| emulator_env(&platform, cmd))?;
 
         let mut tests = cargo_build(&platform, "test", profile)?;
         tests
@@ -559,23 +601,14 @@ pub fn test_platforms(fmus: &[(&str, &str)], packaged: &[PathBuf], scope: Scope)
         run_build(&mut tests)?;
     }
 
-    // The binaries of every FMU, and the numbers of every platform against linux64: the test
+    // The binaries of every FMU, and its numbers of every platform against linux64: the test
     // program is the one the workspace's tests built.
-    for (fmu, (_, identifier)) in paths.iter().zip(fmus) {
-        // The numbers are the chassis's: compared once, with its FMU.
-        let mut skip: Vec<&str> = Vec::new();
-        if fmu != chassis {
-            skip.extend(["--skip", "step_and_sine_steer"]);
-        }
-        if !darwin {
-            skip.extend(["--skip", "darwin64", "--skip", "every_platform_is_packaged"]);
-        }
+    for (fmu, identifier) in tested {
         run(host_tests()
             .args(["--test", "platform_binaries", "--", "--include-ignored", "--show-output"])
-            .args(&skip)
             .env("DIST_FMU", fmu)
             .env("DIST_MODEL_IDENTIFIER", identifier)
-            .env("PLATFORM_NUMBERS", &numbers))?;
+            .env("PLATFORM_NUMBERS", numbers.join(identifier)))?;
     }
     Ok(())
 }

@@ -523,10 +523,9 @@ fn fmu() -> Result<Vec<PathBuf>> {
     FMUS.iter().map(build_fmu).collect()
 }
 
-/// Every test: formatting and lints, Rust unit and integration tests, the chassis's win64 and
-/// aarch64 Linux binaries (`test-platforms chassis`), the Python tests through fmpy, a short
-/// run of each fuzz target. Not darwin64 or the other FMUs on the other platforms (`cargo
-/// xtask test-platforms`): every further target triple costs its std and dependencies again.
+/// Every test: formatting and lints, Rust unit and integration tests, every FMU's binaries of
+/// every platform (`test-platforms`: win64 and aarch64 Linux run under wine and qemu, darwin64
+/// checked), the Python tests through fmpy, a short run of each fuzz target.
 fn test() -> Result {
     // The habits first: they fail in seconds, the tests take minutes.
     run(cargo().args(["fmt", "--all", "--check"]))?;
@@ -551,11 +550,10 @@ fn test() -> Result {
         .env("FMU_PATH", fmu)
         .env("STEERING_FMU_PATH", steering)
         .env("DRIVER_FMU_PATH", driver))?;
-    // The chassis's win64 and aarch64 Linux binaries and C-ABI tests under wine and qemu
-    // (README, Platforms): here, while the host's programs it runs are those just built
-    // without the panic hook. The other FMUs and darwin64 stay in `test-platforms`.
+    // Every FMU on every platform (README, Platforms): here, while the host's programs it
+    // runs are those just built without the panic hook.
     let pairs = FMUS.map(|f| (f.package, f.identifier));
-    dist::test_platforms(&pairs, &fmus, dist::Scope::Chassis)?;
+    dist::test_platforms(&pairs, &fmus)?;
     // The panic hook is compiled only for this run, never into the shipped FMU: the proof
     // that a panic inside the model comes back as fmi2Fatal and the host lives on. unwinding
     // is platform-tests/'s (every platform runs it), the fuzzers the chassis's own; both
@@ -657,12 +655,12 @@ fn main() -> ExitCode {
         _ => Err("usage: cargo xtask fmu | ssp | test | demo [options] | fuzz [seconds] | dist | dist-lib | test-platforms\n  \
                   fmu   build every FMU of the workspace into fmus/ (FMI 2.0: OscillatablePackChassis, SteeringGenerator, PathFollower) and fmus/fmi3/ (FMI 3.0)\n  \
                   ssp   build both FMUs and ssp/SteeringStepChassis.ssp (the generator steering the chassis)\n  \
-                  test  build the FMU and run every test (Rust, Python, the chassis's win64 and aarch64 binaries under wine and qemu)\n  \
+                  test  build the FMUs and run every test (Rust, Python, every FMU's win64 and aarch64 binaries under wine and qemu, darwin64 checked)\n  \
                   demo  build the FMU and reproduce the paper's tables and figures through it\n  \
                   fuzz  build fuzz/ (stable toolchain, ASan) and run each fuzz target for [seconds] (20) from its seeds\n  \
                   dist  build both FMUs with the binaries of every platform (win64, darwin64, aarch64 Linux)\n  \
                   dist-lib <package> <model identifier> <target triple>  build one package's binary for one platform\n  \
-                  test-platforms  on the FMUs in fmus/: every FMU's binary of every platform (profile tests) under wine, qemu, binary checks (`test-platforms chassis`: the chassis on win64 and aarch64 only)"
+                  test-platforms  on the FMUs in fmus/: every FMU's binary of every platform (profile tests) under wine, qemu, binary checks (a step of test)"
             .into()),
     };
     match result {
