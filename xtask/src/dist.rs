@@ -178,7 +178,7 @@ fn env_name(triple: &str) -> String {
 }
 
 /// The settings every build of `platform` needs, for `cargo build` and `cargo test` alike.
-fn configure(cmd: &mut Command, platform: &Platform) -> Result {
+fn configure(cmd: &mut Command, platform: &Platform, profile: Profile) -> Result {
     let target = env_name(platform.triple);
     let exe = std::env::current_exe().map_err(|e| format!("cannot find the xtask binary: {e}"))?;
     match platform.linker {
@@ -210,7 +210,7 @@ fn configure(cmd: &mut Command, platform: &Platform) -> Result {
                     // runs. In the target's flags, not the profile's `strip`: that applies to
                     // the host's build scripts and proc macros too, which were then compiled
                     // once more (bindgen, syn, serde_derive...) for the darwin builds alone.
-                    .env(format!("CARGO_TARGET_{target}_RUSTFLAGS"), "-Cstrip=none");
+                    .env(format!("CARGO_TARGET_{target}_RUSTFLAGS"), darwin_flags(profile));
             } else {
                 // ELF: main.rs's shim, exactly as for the linux64 binary.
                 cmd.env(super::LINK_SHIM, real);
@@ -221,6 +221,19 @@ fn configure(cmd: &mut Command, platform: &Platform) -> Result {
         cmd.env("MACOSX_DEPLOYMENT_TARGET", version);
     }
     Ok(())
+}
+
+/// The target flags of a macOS build. The test command's are built only for the Mach-O checks
+/// (no Mac runs them), which read what the link makes: exports, load commands, install name,
+/// minimum macOS, signature, none of which the optimization level changes. So they are not
+/// optimized (opt-level 0, the later flag wins over the profile's 3): the two triples' std,
+/// dependencies and FMUs then cost 329 s user + 25 s sys cold instead of 653 s + 30 s
+/// (measured, TESTING.md, Other platforms). `dist` ships `release`, optimized as ever.
+fn darwin_flags(profile: Profile) -> &'static str {
+    match profile {
+        Profile::Release => "-Cstrip=none",
+        Profile::Tests => "-Cstrip=none -Copt-level=0",
+    }
 }
 
 /// The zig of the pinned ziglang wheel and cargo-zigbuild, both in .venv-build.
@@ -254,7 +267,7 @@ fn cargo_build(platform: &Platform, subcommand: &str, profile: Profile) -> Resul
         .arg(root().join("Cargo.toml"))
         .arg("--target-dir")
         .arg(target_dir());
-    configure(&mut cmd, platform)?;
+    configure(&mut cmd, platform, profile)?;
     Ok(cmd)
 }
 
