@@ -129,80 +129,22 @@ impl Track {
 
     /// The cone points (x, y), left edge then right edge of each lane, in order along x.
     pub fn cones(&self) -> Vec<[f64; 2]> {
+        self.sided_cones().into_iter().map(|(c, _)| c).collect()
+    }
+
+    /// The cones as `cones` lists them, each with the side of the car it must stay on: +1 for a
+    /// lane's left edge (the cone left of the car), -1 for its right edge.
+    pub fn sided_cones(&self) -> Vec<([f64; 2], f64)> {
         let mut out = Vec::new();
         for lane in &self.lanes {
-            for edge in [lane.left_edge(), lane.right_edge()] {
+            for (edge, side) in [(lane.left_edge(), 1.0), (lane.right_edge(), -1.0)] {
                 for k in 0..=lane.cone_intervals {
-                    out.push([lane.start + lane.length * k as f64 / lane.cone_intervals as f64, edge]);
+                    out.push(([lane.start + lane.length * k as f64 / lane.cone_intervals as f64, edge], side));
                 }
             }
         }
         out
     }
-
-    /// The reference line the driver follows, for a car `vehicle_length` long: the lane
-    /// centres, joined across each lane change by the minimum-jerk profile
-    /// y = y0 + (y1 - y0) (10 u^3 - 15 u^4 + 6 u^5) that reaches half a car length into both
-    /// lanes, u running from 0 half a car length before the end of one lane to 1 half a car
-    /// length after the start of the next. Why so far: the cones bound the footprint, not the
-    /// point O. A car whose O turns off the centre line once its nose reaches a lane's last
-    /// cones, and is back on the next centre line once its tail has passed that lane's first
-    /// cones, keeps its footprint inside both lanes at the cones (tests/course.rs drives a car
-    /// exactly along the line on both courses to show it), and the lane change gets a car length
-    /// more road: the join's peak curvature, 10 sqrt(3) / 3 (y1 - y0) / D^2 for D its length,
-    /// falls by (D_lanes / (D_lanes + vehicle_length))^2, 29 % on ISO 3888-1.
-    ///
-    /// Why this profile: its slope and its curvature are zero where it meets the lanes, so the
-    /// heading and the curvature, hence the steer a car needs, are continuous. The half-cosine
-    /// this line had before (peak curvature 15 % lower) starts with a step in curvature, a
-    /// steering-wheel step of 130 deg for a car without tyres on ISO 3888-2, which no hand
-    /// with a rate limit follows; and the step lies where the course is tightest, the nose of
-    /// the car at the entry lane's last cones. The quintic is the minimum-jerk movement of
-    /// T. Flash and N. Hogan (*The coordination of arm movements*, J. Neuroscience 5(7), 1985,
-    /// 1688-1703), the path-planning literature's usual lane-change shape.
-    pub fn centre_line(&self, x: f64, vehicle_length: f64) -> f64 {
-        let l = &self.lanes;
-        let half = vehicle_length / 2.0;
-        if x <= l[0].end() - half {
-            return l[0].centre;
-        }
-        for k in 0..2 {
-            let (a, b) = (&l[k], &l[k + 1]);
-            let (from, to) = (a.end() - half, b.start + half);
-            if x < to {
-                let u = (x - from) / (to - from);
-                return a.centre + (b.centre - a.centre) * join_shape(u);
-            }
-            if x <= b.end() - half {
-                return b.centre;
-            }
-        }
-        l[2].centre
-    }
-
-    /// The reference line for a car `vehicle_length` long as points every `spacing` m from
-    /// the entry line to the exit line and through every join's ends, shifted by `start_x`
-    /// along x.
-    pub fn reference_points(&self, start_x: f64, spacing: f64, vehicle_length: f64) -> Vec<[f64; 2]> {
-        let n = (self.length() / spacing).ceil() as usize;
-        let half = vehicle_length / 2.0;
-        let mut xs: Vec<f64> = (0..=n).map(|k| (k as f64 * spacing).min(self.length())).collect();
-        xs.extend(
-            self.lanes
-                .iter()
-                .flat_map(|l| [l.start + half, l.end() - half])
-                .filter(|x| (0.0..=self.length()).contains(x)),
-        );
-        xs.sort_by(f64::total_cmp);
-        xs.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
-        xs.into_iter().map(|x| [start_x + x, self.centre_line(x, vehicle_length)]).collect()
-    }
-}
-
-/// The minimum-jerk profile from 0 at u = 0 to 1 at u = 1, its first and second derivatives
-/// zero at both ends.
-pub fn join_shape(u: f64) -> f64 {
-    u * u * u * (10.0 - 15.0 * u + 6.0 * u * u)
 }
 
 /// The cones as CSV: header `x,y`, one cone per line, m, in the course frame.

@@ -8,6 +8,7 @@ use std::sync::Arc;
 use crate::course::{Standard, Track};
 use crate::driver::{self, Params, Pose};
 use crate::fmi2::{fields, ByteReader, DefaultExperiment, FmuError, FmuModel, FmuResult, Notice, Table, Unit, Value};
+use crate::line::{reference_line, LINE_MARGIN_DEFAULT};
 use crate::path::{self, Path};
 use crate::variables::{Quantity, COURSE_FILE, COURSE_ISO3888_1, COURSE_ISO3888_2, TABLE, UNITS};
 
@@ -15,8 +16,8 @@ use crate::variables::{Quantity, COURSE_FILE, COURSE_ISO3888_1, COURSE_ISO3888_2
 /// "no cone touched" test (clearance > 0) passes and a plot's axis shows it is not a distance.
 pub const NO_CONES_CLEARANCE: f64 = 1000.0;
 
-/// Spacing of the points of the ISO reference line, m: its chords depart from the join's profile
-/// by less than 0.1 mm.
+/// Spacing of the points of the ISO reference line, m: its chords depart from the spline by
+/// less than 0.1 mm (curvature 0.02 1/m: 0.25^2 / 8 x 0.02 = 0.16 mm at the sharpest).
 const ISO_POINT_SPACING: f64 = 0.25;
 
 /// The path and cones the parameters describe.
@@ -30,13 +31,20 @@ pub struct Geometry {
 
 impl Geometry {
     /// The ISO course `standard` for a car `vehicle_width` wide and `vehicle_length` long
-    /// (the reference line depends on both), its entry line at `start_x`.
-    pub fn iso(standard: Standard, vehicle_width: f64, vehicle_length: f64, start_x: f64) -> Geometry {
+    /// (the reference line depends on both: its footprint keeps `line_margin` from the cones),
+    /// its entry line at `start_x`; an error if the lanes leave no room for that.
+    pub fn iso(
+        standard: Standard,
+        vehicle_width: f64,
+        vehicle_length: f64,
+        line_margin: f64,
+        start_x: f64,
+    ) -> Result<Geometry, String> {
         let track = Track::new(standard, vehicle_width);
-        let path = Path::new(track.reference_points(start_x, ISO_POINT_SPACING, vehicle_length))
-            .expect("the ISO reference line is a path");
+        let line = reference_line(&track, vehicle_width, vehicle_length, line_margin)?;
+        let path = Path::new(line.points(start_x, ISO_POINT_SPACING))?;
         let cones = track.cones().into_iter().map(|[x, y]| [start_x + x, y]).collect();
-        Geometry { path, cones, length: track.length() }
+        Ok(Geometry { path, cones, length: track.length() })
     }
 }
 
@@ -47,6 +55,7 @@ pub struct FollowerFmu {
     vehicle_width: f64,
     vehicle_length: f64,
     course_start_x: f64,
+    line_margin: f64,
     params: Params,
     pose: Pose,
     /// The steering-wheel angle, the one continuous state.
@@ -63,11 +72,10 @@ impl FollowerFmu {
             return Ok(g.clone());
         }
         let g = Arc::new(match self.course {
-            COURSE_ISO3888_1 => {
-                Geometry::iso(Standard::Iso3888_1, self.vehicle_width, self.vehicle_length, self.course_start_x)
-            }
-            COURSE_ISO3888_2 => {
-                Geometry::iso(Standard::Iso3888_2, self.vehicle_width, self.vehicle_length, self.course_start_x)
+            COURSE_ISO3888_1 | COURSE_ISO3888_2 => {
+                let standard = if self.course == COURSE_ISO3888_1 { Standard::Iso3888_1 } else { Standard::Iso3888_2 };
+                let (w, l, m) = (self.vehicle_width, self.vehicle_length, self.line_margin);
+                Geometry::iso(standard, w, l, m, self.course_start_x).map_err(FmuError::error)?
             }
             _ => {
                 if self.path_file.is_empty() {
@@ -114,6 +122,7 @@ impl FollowerFmu {
             Quantity::VehicleWidth => &mut self.vehicle_width,
             Quantity::VehicleLength => &mut self.vehicle_length,
             Quantity::CourseStartX => &mut self.course_start_x,
+            Quantity::LineMargin => &mut self.line_margin,
             Quantity::PreviewTime => &mut p.preview_time,
             Quantity::PreviewDistanceMin => &mut p.preview_distance_min,
             Quantity::SteeringRatio => &mut p.steering_ratio,
@@ -139,6 +148,7 @@ fn shapes_course(q: Quantity) -> bool {
             | Quantity::VehicleWidth
             | Quantity::VehicleLength
             | Quantity::CourseStartX
+            | Quantity::LineMargin
     )
 }
 
@@ -175,6 +185,7 @@ impl FmuModel for FollowerFmu {
             vehicle_width: 1.8,
             vehicle_length: 4.7,
             course_start_x: 0.0,
+            line_margin: LINE_MARGIN_DEFAULT,
             params: driver::DEFAULT,
             pose: Pose::default(),
             steering_wheel_angle: 0.0,
@@ -236,6 +247,9 @@ impl FmuModel for FollowerFmu {
         }
         if self.vehicle_length <= 0.0 {
             problems.push(format!("vehicleLength = {} must be > 0", self.vehicle_length));
+        }
+        if self.line_margin < 0.0 {
+            problems.push(format!("lineMargin = {} must be >= 0", self.line_margin));
         }
         if self.course == COURSE_FILE && self.path_file.is_empty() {
             problems.push("course = file needs a pathFile".into());

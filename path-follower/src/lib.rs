@@ -11,6 +11,8 @@
 pub mod course;
 pub mod driver;
 pub mod follower_fmu;
+pub mod line;
+pub mod lp;
 pub mod path;
 pub mod variables;
 

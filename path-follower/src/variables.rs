@@ -32,6 +32,7 @@ pub enum Quantity {
     VehicleWidth,
     VehicleLength,
     CourseStartX,
+    LineMargin,
     PreviewTime,
     PreviewDistanceMin,
     SteeringRatio,
@@ -120,12 +121,12 @@ pub const COURSE_ISO3888_2: i32 = 2;
 pub const COURSE_FILE: i32 = 3;
 
 /// What the path is made of.
-const PATH: &[&str] = &["course", "pathFile", "vehicleWidth", "vehicleLength", "courseStartX"];
+const PATH: &[&str] = &["course", "pathFile", "vehicleWidth", "vehicleLength", "courseStartX", "lineMargin"];
 /// What the steering command is computed from.
 macro_rules! command {
     ($($extra:literal),*) => {
         &[$($extra,)* "x", "y", "yaw", "vx", "vy", "yawRate", "steeringWheelAngle", "course", "pathFile", "vehicleWidth",
-          "vehicleLength", "courseStartX", "previewTime", "previewDistanceMin", "steeringRatio", "steeringRateMax",
+          "vehicleLength", "courseStartX", "lineMargin", "previewTime", "previewDistanceMin", "steeringRatio", "steeringRateMax",
           "neuromuscularLag", "modelMass", "modelYawInertia", "modelFrontAxleDistance", "modelRearAxleDistance",
           "modelCorneringStiffnessFront", "modelCorneringStiffnessRear"]
     };
@@ -137,7 +138,7 @@ pub static STATES: [ContinuousState; 1] =
 
 // One row per line, like a table.
 #[rustfmt::skip]
-pub static VARIABLES: [Variable<Quantity>; 30] = [
+pub static VARIABLES: [Variable<Quantity>; 31] = [
     real(1, "x", "m", None, Input, Continuous, Q::X, &[], "Position X of the car's reference point O on the ground"),
     real(2, "y", "m", None, Input, Continuous, Q::Y, &[], "Position Y of O on the ground"),
     real(3, "yaw", "rad", DEG, Input, Continuous, Q::Yaw, &[], "Heading of the car on the ground, from the x axis, positive to the left"),
@@ -146,16 +147,17 @@ pub static VARIABLES: [Variable<Quantity>; 30] = [
     real(6, "vy", "m/s", None, Input, Continuous, Q::Vy, &[], "Lateral velocity of O in the car's frame, positive to the left (the chassis's vy): with yawRate, the state of the driver's internal model"),
     real(10, "delta", "rad", DEG, Output, Continuous, Q::Delta, &["steeringWheelAngle", "steeringRatio"], "Front wheel steer angle, steeringWheelAngle / steeringRatio, positive to the left"),
     real(11, "steeringWheelAngle", "rad", DEG, Output, Continuous, Q::SteeringWheelAngle, &["steeringWheelAngle"], "Steering-wheel angle (a state): the law's command behind the neuromuscular lag and the rate limit; 0 at the start"),
-    real(12, "lateralError", "m", None, Output, Continuous, Q::LateralError, &["x", "y", "course", "pathFile", "vehicleWidth", "vehicleLength", "courseStartX"], "Signed distance of O from the reference path, positive when O is to the left of it"),
-    real(13, "headingError", "rad", DEG, Output, Continuous, Q::HeadingError, &["x", "y", "yaw", "course", "pathFile", "vehicleWidth", "vehicleLength", "courseStartX"], "yaw minus the path's direction at the point nearest to O, in [-pi, pi]"),
+    real(12, "lateralError", "m", None, Output, Continuous, Q::LateralError, &["x", "y", "course", "pathFile", "vehicleWidth", "vehicleLength", "courseStartX", "lineMargin"], "Signed distance of O from the reference path, positive when O is to the left of it"),
+    real(13, "headingError", "rad", DEG, Output, Continuous, Q::HeadingError, &["x", "y", "yaw", "course", "pathFile", "vehicleWidth", "vehicleLength", "courseStartX", "lineMargin"], "yaw minus the path's direction at the point nearest to O, in [-pi, pi]"),
     real(14, "coneClearance", "m", None, Output, Continuous, Q::ConeClearance, &["x", "y", "yaw", "course", "vehicleWidth", "vehicleLength", "courseStartX"], "Smallest distance from the footprint (vehicleLength x vehicleWidth centred at O along yaw) to a cone of the ISO course (cones as points on the lane edges); <= 0 when a cone is touched or inside; 1000 m for course = file (no cones)"),
-    typed(real(15, "courseDone", "", None, Output, Discrete, Q::CourseDone, &["x", "y", "course", "pathFile", "vehicleWidth", "vehicleLength", "courseStartX"], "True when O is past the course's exit line (for a path file: past the line through its last point, across its last segment)"), Type::Boolean),
+    typed(real(15, "courseDone", "", None, Output, Discrete, Q::CourseDone, &["x", "y", "course", "pathFile", "vehicleWidth", "vehicleLength", "courseStartX", "lineMargin"], "True when O is past the course's exit line (for a path file: past the line through its last point, across its last segment)"), Type::Boolean),
     real(16, "der(steeringWheelAngle)", "rad/s", DEG_S, Local, Continuous, Q::DerSteeringWheelAngle, command!(), "Steering-wheel rate: (command - steeringWheelAngle) / neuromuscularLag, limited to +-steeringRateMax"),
     typed(real(100, "course", "", None, Parameter, Fixed, Q::Course, &[], "The course: iso3888_1, iso3888_2 or file (pathFile)"), Type::Enumeration(&COURSE)),
     typed(real(101, "pathFile", "", None, Parameter, Fixed, Q::PathFile, &[], "For course = file: CSV of x,y in m (header optional, at least 2 points, no repeated point); a relative path is in the FMU's resources folder; read at fmi2ExitInitializationMode"), Type::String),
     at_least(parameter(102, "vehicleWidth", "m", None, Q::VehicleWidth, "Width of the car: the ISO lane widths and the footprint"), 0.0),
-    at_least(parameter(103, "vehicleLength", "m", None, Q::VehicleLength, "Length of the car's footprint, centred at O; the ISO reference line joins the lanes half of it into each (the cones bound the footprint)"), 0.0),
+    at_least(parameter(103, "vehicleLength", "m", None, Q::VehicleLength, "Length of the car's footprint, centred at O (the ISO reference line keeps this footprint lineMargin from the cones)"), 0.0),
     parameter(104, "courseStartX", "m", None, Q::CourseStartX, "x of the ISO course's entry line; the course runs along +x from there, the entry lane's centre on y = 0 (not used by course = file)"),
+    at_least(parameter(119, "lineMargin", "m", None, Q::LineMargin, "ISO courses: the reference line is the smoothest whose footprint (vehicleLength x vehicleWidth along the line) keeps this distance from every cone (>= 0; too large for the lanes is an error at initialization)"), 0.0),
     at_least(parameter(105, "previewTime", "s", None, Q::PreviewTime, "Preview interval T of the optimal preview control: the command, held over T, minimises the squared distance of the car's predicted position from the path at 20 points over T (T at least previewDistanceMin / vx)"), 0.0),
     at_least(parameter(106, "previewDistanceMin", "m", None, Q::PreviewDistanceMin, "Shortest preview distance (> 0)"), 0.0),
     at_least(parameter(109, "steeringRatio", "1", None, Q::SteeringRatio, "Steering-wheel angle per front wheel angle (> 0)"), 0.0),

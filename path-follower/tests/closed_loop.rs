@@ -6,6 +6,7 @@
 use path_follower::course::Standard;
 use path_follower::driver::{self, Params, Pose, DEFAULT};
 use path_follower::follower_fmu::Geometry;
+use path_follower::line::LINE_MARGIN_DEFAULT;
 use path_follower::path::Path;
 
 /// The test car's wheelbase: the chassis's a + b.
@@ -187,7 +188,7 @@ struct CourseRun {
 
 fn course_run(standard: Standard, p: &Params, v: f64) -> CourseRun {
     let (b, length) = (1.8, 4.7);
-    let g = Geometry::iso(standard, b, length, 0.0);
+    let g = Geometry::iso(standard, b, length, LINE_MARGIN_DEFAULT, 0.0).unwrap();
     let run = drive(p, &g.path, Car { x: -40.0, y: 0.0, yaw: 0.0, v }, (g.length + 50.0) / v);
     let mut clearance = f64::INFINITY;
     for s in &run {
