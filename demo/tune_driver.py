@@ -8,12 +8,12 @@ The one case: the fixed chassis (packLocked = true), nonlinear mode, mu 0.8, ISO
 100 km/h (b = 1.8 m, 4.7 m long), in the demo's own closed loop (chassis_demo.lane_change, 1 ms
 steps). Nothing else is run: not the oscillatable chassis, no other speed, friction or course.
 
-What is varied: the law's one gain (path-follower/README.md, "Control law"), previewTime, the
-interval over which MacAdam's optimal preview control holds its command in the prediction.
-The driver's internal model is not tuned: it is the fixed chassis's nominal linear single-track
-model (docs/model-spec.md), set once in the driver's defaults. previewDistanceMin (5 m) is not
-varied: at 100 km/h any previewTime of the grid looks further than 5 m ahead, so it has no
-effect on this case. The hands stay human: neuromuscularLag 0.1 s (McRuer's neuromuscular lag),
+What is varied: the law's one weight (path-follower/README.md, "Control law"), steeringWeight,
+the LQ preview control's cost of the hands' rate against the squared lateral error. The driver's
+internal model is not tuned: it is the fixed chassis's nominal linear single-track model
+(docs/model-spec.md), set once in the driver's defaults. previewTime (4 s) is not varied: it is
+the horizon over which the LQ gains have decayed (chosen from the gains, path-follower/README.md),
+not a gain of the law; previewDistanceMin (1 m) has no effect at 100 km/h. The hands stay human: neuromuscularLag 0.1 s (McRuer's neuromuscular lag),
 steeringRateMax 800 deg/s (a fast test driver's), and steeringRatio is the car's.
 
 Objective, fixed before the grid was run: maximise the least coneClearance up to the exit line
@@ -22,8 +22,8 @@ STABLE sets: |sideslip| < 10 deg (the demo's pass rule) over the whole record, w
 past the exit line, and the car settled back on the exit lane's centre line at the record's end
 (|lateralError| < SETTLED m): a set that passes the cones but leaves the car swinging is no driver.
 
-The reference line is the driver FMU's own (path-follower/src/course.rs: the lane centres, joined
-half a car length into the lanes); its design comes from the course's geometry
+The reference line is the driver FMU's own (path-follower/src/line.rs: the smoothest line whose
+footprint keeps lineMargin = 0.1 m from every cone); its design comes from the course's geometry
 (path-follower/README.md, "Courses"), not from this study.
 
 A coarse grid, then a finer one around the coarse grid's best; the tables and the chosen set are
@@ -51,14 +51,14 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 SPEED = 100 * KMH
 MU = 0.8
 SETTLED = 0.1  # m: |lateralError| at the record's end (30 m past the exit line)
-COARSE = (0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0, 1.2)  # previewTime, s
-FINE_STEP = 0.025  # s, the fine grid: the coarse best -+ 3 steps
+COARSE = (0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0, 30.0)  # steeringWeight
+FINE_FACTOR = 10 ** (1 / 8)  # the fine grid: the coarse best times FINE_FACTOR^(-3..3)
 HANDS = {"neuromuscularLag": 0.1, "steeringRateMax": 800 * DEG}
 
 
 @dataclass
 class Trial:
-    preview_time: float
+    weight: float
     clearance: float  # m, least up to the exit line
     where: float  # m from the entry line: x of O at the least clearance
     sideslip_max: float  # rad, whole record
@@ -73,21 +73,21 @@ class Trial:
         return (self.stable, self.clearance)
 
     def row(self) -> list:
-        return [f"{self.preview_time:.3f}", f"{self.clearance:+.3f}", f"{self.where:.1f}",
+        return [f"{self.weight:.4g}", f"{self.clearance:+.3f}", f"{self.where:.1f}",
                 f"{math.degrees(self.sideslip_max):.2f}", f"{self.lateral_error_end:+.3f}",
                 f"{math.degrees(self.steering_pp):.1f}", "yes" if self.stable else "no"]
 
 
-HEADERS = ["previewTime [s]", "least cone clearance [m]", "at x [m]", "peak |sideslip| [deg]",
+HEADERS = ["steeringWeight", "least cone clearance [m]", "at x [m]", "peak |sideslip| [deg]",
            "lateralError at end [m]", "steering wheel p-p [deg]", "stable"]
 
 
-def trial(loop: lc.ClosedLoop, course_length: float, preview_time: float) -> Trial:
+def trial(loop: lc.ClosedLoop, course_length: float, weight: float) -> Trial:
     r = loop.run(SPEED, {**CHASSIS["fixed"], **lc.NONLINEAR, "mu": MU},
-                 {"course": lc.COURSES["iso3888_1"], "previewTime": preview_time, **HANDS}, stop_early=False)
+                 {"course": lc.COURSES["iso3888_1"], "steeringWeight": weight, **HANDS}, stop_early=False)
     on_course = r["x"] <= r["entry"] + course_length
     i = int(np.argmin(r["coneClearance"][on_course]))
-    return Trial(preview_time, float(r["coneClearance"][on_course][i]),
+    return Trial(weight, float(r["coneClearance"][on_course][i]),
                  float(r["x"][on_course][i] - r["entry"]),
                  float(np.max(np.abs(r["sideslip"]))), float(r["lateralError"][-1]),
                  lc.peak_to_peak(r, "steeringWheelAngle"))
@@ -99,15 +99,15 @@ def study(loop: lc.ClosedLoop, course_length: float, log=print) -> tuple[list[Tr
         out = []
         for t in times:
             out.append(trial(loop, course_length, t))
-            log(f"  previewTime {t:.3f} s: clearance {out[-1].clearance:+.3f} m"
+            log(f"  steeringWeight {t:.4g}: clearance {out[-1].clearance:+.3f} m"
                 f"{'' if out[-1].stable else ', unstable'}", flush=True)
         return out
 
     coarse = grid(COARSE)
     best = max(coarse, key=Trial.key)
-    done = {t.preview_time for t in coarse}
-    fine_times = [round(best.preview_time + i * FINE_STEP, 6) for i in range(-3, 4)]
-    fine = grid([t for t in fine_times if t > 0.0 and t not in done])
+    done = {t.weight for t in coarse}
+    fine_weights = [float(f"{best.weight * FINE_FACTOR ** i:.4g}") for i in range(-3, 4)]
+    fine = grid([w for w in fine_weights if w not in done])
     return coarse, fine, max(coarse + fine, key=Trial.key)
 
 
@@ -132,9 +132,9 @@ def main(argv=None) -> int:
     by_key = sorted(coarse, key=Trial.key, reverse=True)
     print("\nCoarse grid (best first):")
     print(table(HEADERS, [t.row() for t in by_key], "rrrrrrl"))
-    print(f"\nFine grid around previewTime {by_key[0].preview_time:g} s (best first):")
+    print(f"\nFine grid around steeringWeight {by_key[0].weight:g} (best first):")
     print(table(HEADERS, [t.row() for t in sorted(fine, key=Trial.key, reverse=True)], "rrrrrrl"))
-    print(f"\nChosen: previewTime {chosen.preview_time:.3f} s "
+    print(f"\nChosen: steeringWeight {chosen.weight:.4g} "
           f"(least cone clearance {chosen.clearance:+.3f} m, {'stable' if chosen.stable else 'UNSTABLE'}).")
     print(f"Finished in {time.perf_counter() - started:.0f} s.")
     return 0

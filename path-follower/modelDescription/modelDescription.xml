@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PathFollower" guid="{ff1ce679-0a21-da0f-533a-a09e3056396d}" description="Path-following driver (MacAdam's optimal preview control on an internal linear single-track model of the car): the steer that, held over the preview time, brings the predicted path of the car nearest to the course; neuromuscular lag and steering-wheel rate limit; on the ISO 3888-1 or ISO 3888-2 course or a path file; steers the front wheels and reports the clearance to the cones" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="PathFollower" guid="{17b8d56c-e5e7-ce2d-98cb-8ba87c8c96e4}" description="Path-following driver (Sharp, Casanova and Symonds' LQ preview control on an internal linear single-track model of the car, along the smoothest line whose footprint keeps lineMargin from the cones): neuromuscular lag and steering-wheel rate limit; on the ISO 3888-1 or ISO 3888-2 course or a path file; steers the front wheels and reports the clearance to the cones" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="PathFollower" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="PathFollower" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -101,14 +101,20 @@
     <ScalarVariable name="vehicleWidth" valueReference="102" description="Width of the car: the ISO lane widths and the footprint" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" start="1.8"/>
     </ScalarVariable>
-    <ScalarVariable name="vehicleLength" valueReference="103" description="Length of the car's footprint, centred at O; the ISO reference line joins the lanes half of it into each (the cones bound the footprint)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="vehicleLength" valueReference="103" description="Length of the car's footprint, centred at O (the ISO reference line keeps this footprint lineMargin from the cones)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" start="4.7"/>
     </ScalarVariable>
     <ScalarVariable name="courseStartX" valueReference="104" description="x of the ISO course's entry line; the course runs along +x from there, the entry lane's centre on y = 0 (not used by course = file)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="previewTime" valueReference="105" description="Preview interval T of the optimal preview control: the command, held over T, minimises the squared distance of the car's predicted position from the path at 20 points over T (T at least previewDistanceMin / vx)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0.0" start="0.8"/>
+    <ScalarVariable name="lineMargin" valueReference="119" description="ISO courses: the reference line is the smoothest whose footprint (vehicleLength x vehicleWidth along the line) keeps this distance from every cone (&gt;= 0; too large for the lanes is an error at initialization)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="previewTime" valueReference="105" description="Preview horizon of the LQ preview control: the path's lateral position every 0.02 s of travel over it (at least previewDistanceMin / vx) enters the command, with gains from the DARE" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.0" start="4.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="steeringWeight" valueReference="120" description="LQ cost: weight of the squared front-wheel command (rad2) against the squared lateral error (m2), per step (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1" min="0.0" start="0.1778"/>
     </ScalarVariable>
     <ScalarVariable name="previewDistanceMin" valueReference="106" description="Shortest preview distance (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" start="1.0"/>
@@ -157,14 +163,14 @@
       <Unknown index="13" dependencies="1 2 3 4 5 6 8"/>
     </Derivatives>
     <InitialUnknowns>
-      <Unknown index="7" dependencies="21"/>
+      <Unknown index="7" dependencies="23"/>
       <Unknown index="8" dependencies=""/>
-      <Unknown index="9" dependencies="1 2 14 15 16 17 18"/>
-      <Unknown index="10" dependencies="1 2 3 14 15 16 17 18"/>
+      <Unknown index="9" dependencies="1 2 14 15 16 17 18 19"/>
+      <Unknown index="10" dependencies="1 2 3 14 15 16 17 18 19"/>
       <Unknown index="11" dependencies="1 2 3 14 16 17 18"/>
-      <Unknown index="12" dependencies="1 2 14 15 16 17 18"/>
-      <Unknown index="13" dependencies="1 2 3 4 5 6 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29"/>
-      <Unknown index="30" dependencies="14 15 16 17 18"/>
+      <Unknown index="12" dependencies="1 2 14 15 16 17 18 19"/>
+      <Unknown index="13" dependencies="1 2 3 4 5 6 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31"/>
+      <Unknown index="32" dependencies="14 15 16 17 18 19"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,22 +1,22 @@
-//! The driver: MacAdam's optimal preview control on the driver's internal model of the car,
-//! behind a first-order neuromuscular lag and a steering-wheel rate limit; and the clearance
-//! of the car's footprint to the cones.
+//! The driver: LQ preview control on the driver's internal model of the car, behind a
+//! first-order neuromuscular lag and a steering-wheel rate limit; and the clearance of the
+//! car's footprint to the cones.
 //!
-//! The law is C. C. MacAdam's (*Application of an optimal preview control for simulation of
-//! closed-loop automobile driving*, IEEE Trans. Systems, Man and Cybernetics 11(6), 1981,
-//! 393-399; the method of his *An optimal preview control for linear systems*, ASME J. Dynamic
-//! Systems, Measurement and Control 102(3), 1980, 188-190). The driver holds an internal linear
-//! model of the car, dz/dt = F z + g u, lateral position Y = c^T z, and chooses the command u
-//! that, held constant over the preview interval [t, t + T], minimises the mean squared
-//! distance between the path f ahead and the car's predicted position:
-//!
-//! J(u) = sum_j (f(t + eta_j) - c^T Phi(eta_j) z(t) - c^T G(eta_j) u)^2, eta_j = j T / N,
-//! u* = sum_j (f_j - c^T Phi(eta_j) z(t)) h_j / sum_j h_j^2, h_j = c^T G(eta_j),
-//!
-//! Phi(eta) = exp(F eta) and G(eta) = int_0^eta Phi g (MacAdam's Eq. for the discrete preview
-//! points with a uniform weighting). Here the internal model is the linear single-track model
-//! of docs/model-spec.md with the hands' lag in front of it, in the frame of the car at t
-//! (X ahead, Y to the left, small angles):
+//! The law is R. S. Sharp, D. Casanova and P. Symonds' (*A mathematical model for driver
+//! steering control, with design, tuning and performance results*, Vehicle System Dynamics
+//! 33(5), 2000, 289-326; D. J. Cole, A. J. Pick and A. M. C. Odhams, *Predictive and linear
+//! quadratic methods for potential application to modelling driver steering control*, VSD
+//! 44(3), 2006, 259-284): the driver holds an internal linear model of the car, sampled at
+//! LQ_STEP, z+ = A z + B u, and the path ahead as a shift register of its lateral positions
+//! w_1..w_N at the places the car will be 1..N steps on; the command minimises
+//! sum_k (Y_k - w_0,k)^2 + steeringWeight u_k^2 over an infinite horizon. Unlike MacAdam's
+//! optimal preview (the law before: one command held over the whole preview in the
+//! prediction), the optimal future commands vary over the preview, so the car is not turned
+//! into a bend early. The gains (`Gains`) come from the DARE of the model alone and the
+//! closed loop's transpose powers (Tomizuka's preview regulator); they depend only on the
+//! parameters and vx, so they are computed once per speed. The internal model is the linear
+//! single-track model of docs/model-spec.md with the hands' lag in front of it, in the frame
+//! of the car at t (X ahead, Y to the left, small angles):
 //!
 //! dY/dt = vx psi + vy,  dpsi/dt = r,
 //! m (dvy/dt + vx r) = Fyf + Fyr,  Iz dr/dt = a Fyf - b Fyr,
@@ -24,10 +24,10 @@
 //! d delta / dt = (u - delta) / neuromuscularLag,
 //!
 //! z(t) = (0, 0, vy, r, delta) from what the driver perceives (the car's lateral velocity and
-//! yaw rate, and where the wheel is), f_j the lateral position, in that frame, of the path point
-//! vx eta_j ahead. The model's parameters are the driver's belief about the car, set once to the
-//! fixed chassis's nominal linear values and never per chassis: the driver knows how the car
-//! lags the steer (tyres, yaw inertia) and the hands, and anticipates by that, not by a gain.
+//! yaw rate, and where the wheel is), w_j the lateral position, in that frame, of the path point
+//! vx j LQ_STEP ahead (the small-angle problem is invariant under the change of frame). The
+//! model's parameters are the driver's belief about the car, set once to the fixed chassis's
+//! nominal linear values and never per chassis.
 //!
 //! The hands. The steering-wheel angle sw follows steeringRatio u through the first-order lag
 //! of time constant `neuromuscularLag` (the neuromuscular lag of McRuer's crossover model, of
@@ -43,8 +43,11 @@ use crate::path::Path;
 /// The driver's parameters, SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
-    /// s: the preview interval T over which the command is held in the prediction.
+    /// s: the preview horizon T of the LQ preview control (N = T / LQ_STEP points).
     pub preview_time: f64,
+    /// rad^-2 per m^-2: the LQ cost's weight on the squared front-wheel command against the
+    /// squared lateral error.
+    pub steering_weight: f64,
     /// m: the shortest preview distance (at low speed the interval is this over vx).
     pub preview_distance_min: f64,
     /// The driver's internal model of the car.
@@ -75,10 +78,6 @@ pub struct CarModel {
     pub car: f64,
 }
 
-/// Preview points over [0, T] (MacAdam's discrete preview): enough that the sum is the
-/// integral of the uniform weighting to within a few per cent.
-pub const PREVIEW_POINTS: usize = 20;
-
 /// m/s: the internal model's tyre slip angles are taken at no less than this speed (the
 /// single-track model is singular at standstill; below it the model is nearly kinematic).
 pub const MODEL_SPEED_MIN: f64 = 5.0;
@@ -96,7 +95,8 @@ const RK4_REACH: f64 = 0.5;
 /// (docs/model-spec.md, Table 1 of the paper), the same for both chassis; the hands (lag,
 /// rate limit) are human values, not tuned. See the README's "Defaults".
 pub const DEFAULT: Params = Params {
-    preview_time: 0.8,
+    preview_time: 4.0,
+    steering_weight: 0.1778,
     preview_distance_min: 1.0,
     model: CarModel { mass: 1570.0, yaw_inertia: 2230.0, a: 1.25, b: 1.31, caf: 124_896.0, car: 197_736.0 },
     steering_ratio: 16.9,
@@ -113,6 +113,7 @@ impl Params {
         for (name, v) in [
             ("previewTime", self.preview_time),
             ("previewDistanceMin", self.preview_distance_min),
+            ("steeringWeight", self.steering_weight),
             ("modelMass", m.mass),
             ("modelYawInertia", m.yaw_inertia),
             ("modelFrontAxleDistance", m.a),
@@ -203,50 +204,138 @@ impl Internal {
     }
 }
 
-/// The front wheel angle the law commands, u* (rad); the command on the steering wheel is
-/// steeringRatio u*. `delta` is the front wheel angle now (steeringWheelAngle / steeringRatio).
+/// s: the sampling period of the LQ design and the spacing in time of the preview points.
+pub const LQ_STEP: f64 = 0.02;
+
+/// The most preview points (a preview of 20 s at LQ_STEP): only previewDistanceMin at a
+/// crawl asks for more, and the gains have long decayed by then.
+const PREVIEW_POINTS_MAX: usize = 1000;
+
+/// Riccati iterations before the DARE is taken as settled (it settles in a few hundred at
+/// the speeds of the manoeuvres).
+const DARE_ITERATIONS: usize = 200_000;
+
+/// The LQ preview controller at one speed: u = -k . (vy, r, delta) + sum_j preview_j f_j.
+/// It depends only on the parameters and vx: computed once per speed (`Gains::new`), then a
+/// command costs the path points and a dot product.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gains {
+    /// The speed and parameters these gains are for.
+    pub vx: f64,
+    pub params: Params,
+    /// Feedback on the internal model's (vy, r, delta) (Y and psi are 0 in the car's frame).
+    pub state: [f64; 3],
+    /// Feed-forward on the path's lateral position at vx j LQ_STEP ahead, j = 1..N.
+    pub preview: Vec<f64>,
+}
+
+type Matrix = [[f64; 5]; 5];
+
+fn mat_mul(a: &Matrix, b: &Matrix) -> Matrix {
+    std::array::from_fn(|i| std::array::from_fn(|j| (0..5).map(|k| a[i][k] * b[k][j]).sum()))
+}
+
+fn transpose(a: &Matrix) -> Matrix {
+    std::array::from_fn(|i| std::array::from_fn(|j| a[j][i]))
+}
+
+fn mat_vec(a: &Matrix, v: &State) -> State {
+    std::array::from_fn(|i| (0..5).map(|k| a[i][k] * v[k]).sum())
+}
+
+fn dot(a: &State, b: &State) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+impl Gains {
+    /// Sharp, Casanova and Symonds' LQ preview control (the discrete-time preview regulator of
+    /// Tomizuka): the internal model sampled at LQ_STEP (z+ = A z + B u), the path ahead as a
+    /// shift register w_1..w_N of lateral positions where the car will be j steps on, the
+    /// cost sum_k (Y_k - w_0,k)^2 + steeringWeight (u_k - delta_k)^2. Its solution separates: the
+    /// feedback k = (r + B'PB)^-1 B'PA from the DARE of the model alone (Q = C'C, C = e_Y),
+    /// and the preview gains preview_j = (r + B'PB)^-1 B' (A - B k)'^(j-1) C'.
+    pub fn new(p: &Params, vx: f64) -> Gains {
+        let vx = vx.max(0.0);
+        // The model cannot move Y at rest: the design speed has a floor (the preview too).
+        let vd = vx.max(PREVIEW_SPEED_MIN);
+        let model = Internal::new(&p.model, vd, p.neuromuscular_lag);
+        let substeps = (LQ_STEP * model.fastest() / RK4_REACH).ceil().clamp(1.0, 1e4) as usize;
+        let h = LQ_STEP / substeps as f64;
+        let sample = |mut z: State, u: f64| {
+            for _ in 0..substeps {
+                z = model.rk4(&z, u, h);
+            }
+            z
+        };
+        // A's columns: the free responses from the unit states; B: from rest under u = 1.
+        let columns: [State; 5] = std::array::from_fn(|j| sample(std::array::from_fn(|i| (i == j) as u8 as f64), 0.0));
+        let b = sample([0.0; 5], 1.0);
+        // The input of the design is the hands' rate, v = u - delta (u = v + delta): holding
+        // the wheel still costs nothing, so a steady bend is followed without a bias (a weight
+        // on u itself pulls the car inside every bend by the steer it saves).
+        let a: Matrix =
+            std::array::from_fn(|i| std::array::from_fn(|j| columns[j][i] + if j == 4 { b[i] } else { 0.0 }));
+        let r = p.steering_weight;
+        let mut q: Matrix = [[0.0; 5]; 5];
+        q[0][0] = 1.0;
+        let at = transpose(&a);
+        let mut pm = q;
+        let mut k = [0.0; 5];
+        let mut bpb = 0.0;
+        for _ in 0..DARE_ITERATIONS {
+            let pb = mat_vec(&pm, &b);
+            bpb = dot(&b, &pb);
+            // k = B'PA / (r + B'PB): the row B'P A.
+            let bpa: State = std::array::from_fn(|j| (0..5).map(|i| pb[i] * a[i][j]).sum());
+            k = bpa.map(|v| v / (r + bpb));
+            let apa = mat_mul(&at, &mat_mul(&pm, &a));
+            let next: Matrix =
+                std::array::from_fn(|i| std::array::from_fn(|j| q[i][j] + apa[i][j] - bpa[i] * bpa[j] / (r + bpb)));
+            let change = (0..25).map(|n| (next[n / 5][n % 5] - pm[n / 5][n % 5]).abs()).fold(0.0, f64::max);
+            let size = (0..25).map(|n| next[n / 5][n % 5].abs()).fold(0.0, f64::max);
+            pm = next;
+            if change <= 1e-13 * size || !size.is_finite() {
+                break;
+            }
+        }
+        let horizon = p.preview_time.max(p.preview_distance_min / vd);
+        let n = ((horizon / LQ_STEP).round() as usize).clamp(1, PREVIEW_POINTS_MAX);
+        let closed: Matrix = std::array::from_fn(|i| std::array::from_fn(|j| a[i][j] - b[i] * k[j]));
+        let closed_t = transpose(&closed);
+        let mut v: State = [1.0, 0.0, 0.0, 0.0, 0.0];
+        let mut preview = Vec::with_capacity(n);
+        for _ in 0..n {
+            preview.push(dot(&b, &v) / (r + bpb));
+            v = mat_vec(&closed_t, &v);
+        }
+        Gains { vx, params: *p, state: [k[2], k[3], k[4] - 1.0], preview }
+    }
+}
+
+/// The front wheel angle the law commands (rad), with the gains for the pose's speed; the
+/// command on the steering wheel is steeringRatio times it. `delta` is the front wheel angle
+/// now (steeringWheelAngle / steeringRatio).
 pub fn command(p: &Params, path: &Path, pose: &Pose, delta: f64) -> f64 {
-    let vx = pose.vx.max(0.0);
-    let horizon = p.preview_time.max(p.preview_distance_min / vx.max(PREVIEW_SPEED_MIN));
-    let model = Internal::new(&p.model, vx, p.neuromuscular_lag);
-    let interval = horizon / PREVIEW_POINTS as f64;
-    let substeps = (interval * model.fastest() / RK4_REACH).ceil().clamp(1.0, 1e4) as usize;
-    let h = interval / substeps as f64;
+    command_with(&Gains::new(p, pose.vx), path, pose, delta)
+}
+
+/// The command with gains computed before (for this speed: `gains.vx` should be `pose.vx`).
+pub fn command_with(gains: &Gains, path: &Path, pose: &Pose, delta: f64) -> f64 {
+    let vx = gains.vx.max(PREVIEW_SPEED_MIN);
     let s0 = path.project([pose.x, pose.y]).s;
     let (c, s) = (pose.yaw.cos(), pose.yaw.sin());
-    // The free response (u = 0) from the perceived state and the response to a unit command
-    // from rest: the prediction is their sum with weight u (the model is linear).
-    let mut free: State = [0.0, 0.0, pose.vy, pose.yaw_rate, delta];
-    let mut unit: State = [0.0; 5];
-    let (mut num, mut den) = (0.0, 0.0);
-    let mut arc = s0;
-    for j in 1..=PREVIEW_POINTS {
-        for _ in 0..substeps {
-            free = model.rk4(&free, 0.0, h);
-            unit = model.rk4(&unit, 1.0, h);
-        }
-        // The path point whose distance ahead, in the car's frame, is where the car will be:
-        // three Newton steps on the arc length from the last point (the path is nearly along X).
-        let ahead = vx * interval * j as f64;
-        let mut target = [0.0; 2];
-        for _ in 0..3 {
-            let q = path.point_at(arc);
-            let (ex, ey) = (q[0] - pose.x, q[1] - pose.y);
-            target = [c * ex + s * ey, -s * ex + c * ey];
-            arc += ahead - target[0];
-        }
-        let hj = unit[0];
-        num += (target[1] - free[0]) * hj;
-        den += hj * hj;
+    let mut u = -(gains.state[0] * pose.vy + gains.state[1] * pose.yaw_rate + gains.state[2] * delta);
+    let mut segment = path.segment_at(s0);
+    for (j, gj) in gains.preview.iter().enumerate() {
+        // The path point where the car will be j + 1 steps on, along the path (for the small
+        // angles of the design the same as ahead along X; unlike a point found by its X, it
+        // exists however far the path turns within the preview).
+        let q = path.point_near(s0 + vx * LQ_STEP * (j + 1) as f64, &mut segment);
+        let (ex, ey) = (q[0] - pose.x, q[1] - pose.y);
+        let lateral = -s * ex + c * ey;
+        u += gj * lateral;
     }
-    // den > 0 for any positive parameters and horizon (the command always moves the car);
-    // hold the wheel where it is if it is 0. A prediction that overflowed (NaN) stays NaN, for
-    // the FMU to refuse with its reason.
-    if den == 0.0 {
-        delta
-    } else {
-        num / den
-    }
+    u
 }
 
 /// d sw / dt for the command `u` at the steering-wheel angle `sw`.

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use crate::course::{Standard, Track};
-use crate::driver::{self, Params, Pose};
+use crate::driver::{self, Gains, Params, Pose};
 use crate::fmi2::{fields, ByteReader, DefaultExperiment, FmuError, FmuModel, FmuResult, Notice, Table, Unit, Value};
 use crate::line::{reference_line, LINE_MARGIN_DEFAULT};
 use crate::path::{self, Path};
@@ -63,6 +63,8 @@ pub struct FollowerFmu {
     resources: PathBuf,
     /// Built from the parameters when first needed, dropped when one of them changes.
     geometry: Option<Arc<Geometry>>,
+    /// The LQ gains for the last speed and parameters.
+    gains: Option<Arc<Gains>>,
 }
 
 impl FollowerFmu {
@@ -94,7 +96,14 @@ impl FollowerFmu {
     fn command(&mut self) -> FmuResult<f64> {
         let g = self.geometry()?;
         let delta = self.steering_wheel_angle / self.params.steering_ratio;
-        let u = self.params.steering_ratio * driver::command(&self.params, &g.path, &self.pose, delta);
+        // The gains depend only on the parameters and vx (constant in a manoeuvre): computed
+        // again only when one of them changes.
+        let fresh = self.gains.as_ref().is_some_and(|k| k.vx == self.pose.vx.max(0.0) && k.params == self.params);
+        if !fresh {
+            self.gains = Some(Arc::new(Gains::new(&self.params, self.pose.vx)));
+        }
+        let gains = self.gains.as_ref().expect("just set");
+        let u = self.params.steering_ratio * driver::command_with(gains, &g.path, &self.pose, delta);
         if u.is_finite() {
             Ok(u)
         } else {
@@ -124,6 +133,7 @@ impl FollowerFmu {
             Quantity::CourseStartX => &mut self.course_start_x,
             Quantity::LineMargin => &mut self.line_margin,
             Quantity::PreviewTime => &mut p.preview_time,
+            Quantity::SteeringWeight => &mut p.steering_weight,
             Quantity::PreviewDistanceMin => &mut p.preview_distance_min,
             Quantity::SteeringRatio => &mut p.steering_ratio,
             Quantity::SteeringRateMax => &mut p.steering_rate_max,
@@ -158,10 +168,10 @@ impl FmuModel for FollowerFmu {
     const MODEL_NAME: &'static str = "PathFollower";
     const MODEL_IDENTIFIER: &'static str = "PathFollower";
     const DESCRIPTION: &'static str =
-        "Path-following driver (MacAdam's optimal preview control on an internal linear single-track model \
-        of the car): the steer that, held over the preview time, brings the predicted path of the car nearest \
-        to the course; neuromuscular lag and steering-wheel rate limit; on the ISO 3888-1 or ISO 3888-2 course \
-        or a path file; steers the front wheels and reports the clearance to the cones";
+        "Path-following driver (Sharp, Casanova and Symonds' LQ preview control on an internal linear single-track \
+        model of the car, along the smoothest line whose footprint keeps lineMargin from the cones): neuromuscular \
+        lag and steering-wheel rate limit; on the ISO 3888-1 or ISO 3888-2 course or a path file; steers the \
+        front wheels and reports the clearance to the cones";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
     const DOCUMENTATION: &'static str = include_str!("documentation.html");
 
@@ -191,6 +201,7 @@ impl FmuModel for FollowerFmu {
             steering_wheel_angle: 0.0,
             resources: PathBuf::new(),
             geometry: None,
+            gains: None,
         }
     }
 

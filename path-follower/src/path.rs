@@ -116,7 +116,7 @@ impl Path {
     }
 
     /// The segment that holds arc length `s` (the first or last beyond the ends).
-    fn segment_at(&self, s: f64) -> usize {
+    pub fn segment_at(&self, s: f64) -> usize {
         match self.s.partition_point(|&si| si <= s) {
             0 => 0,
             k => (k - 1).min(self.points.len() - 2),
@@ -126,6 +126,23 @@ impl Path {
     /// The point at arc length `s` (straight on beyond the ends).
     pub fn point_at(&self, s: f64) -> [f64; 2] {
         let i = self.segment_at(s);
+        let (a, u, _) = self.segment(i);
+        let t = s - self.s[i];
+        [a[0] + t * u[0], a[1] + t * u[1]]
+    }
+
+    /// The point at arc length `s`, as `point_at`, its segment searched from `segment` on (and
+    /// left there): arc lengths visited in order cost a step or two each, not a bisection.
+    pub fn point_near(&self, s: f64, segment: &mut usize) -> [f64; 2] {
+        let last = self.points.len() - 2;
+        let mut i = (*segment).min(last);
+        while i > 0 && self.s[i] > s {
+            i -= 1;
+        }
+        while i < last && self.s[i + 1] <= s {
+            i += 1;
+        }
+        *segment = i;
         let (a, u, _) = self.segment(i);
         let t = s - self.s[i];
         [a[0] + t * u[0], a[1] + t * u[1]]

@@ -34,6 +34,7 @@ pub enum Quantity {
     CourseStartX,
     LineMargin,
     PreviewTime,
+    SteeringWeight,
     PreviewDistanceMin,
     SteeringRatio,
     SteeringRateMax,
@@ -126,7 +127,7 @@ const PATH: &[&str] = &["course", "pathFile", "vehicleWidth", "vehicleLength", "
 macro_rules! command {
     ($($extra:literal),*) => {
         &[$($extra,)* "x", "y", "yaw", "vx", "vy", "yawRate", "steeringWheelAngle", "course", "pathFile", "vehicleWidth",
-          "vehicleLength", "courseStartX", "lineMargin", "previewTime", "previewDistanceMin", "steeringRatio", "steeringRateMax",
+          "vehicleLength", "courseStartX", "lineMargin", "previewTime", "steeringWeight", "previewDistanceMin", "steeringRatio", "steeringRateMax",
           "neuromuscularLag", "modelMass", "modelYawInertia", "modelFrontAxleDistance", "modelRearAxleDistance",
           "modelCorneringStiffnessFront", "modelCorneringStiffnessRear"]
     };
@@ -138,7 +139,7 @@ pub static STATES: [ContinuousState; 1] =
 
 // One row per line, like a table.
 #[rustfmt::skip]
-pub static VARIABLES: [Variable<Quantity>; 31] = [
+pub static VARIABLES: [Variable<Quantity>; 32] = [
     real(1, "x", "m", None, Input, Continuous, Q::X, &[], "Position X of the car's reference point O on the ground"),
     real(2, "y", "m", None, Input, Continuous, Q::Y, &[], "Position Y of O on the ground"),
     real(3, "yaw", "rad", DEG, Input, Continuous, Q::Yaw, &[], "Heading of the car on the ground, from the x axis, positive to the left"),
@@ -158,7 +159,8 @@ pub static VARIABLES: [Variable<Quantity>; 31] = [
     at_least(parameter(103, "vehicleLength", "m", None, Q::VehicleLength, "Length of the car's footprint, centred at O (the ISO reference line keeps this footprint lineMargin from the cones)"), 0.0),
     parameter(104, "courseStartX", "m", None, Q::CourseStartX, "x of the ISO course's entry line; the course runs along +x from there, the entry lane's centre on y = 0 (not used by course = file)"),
     at_least(parameter(119, "lineMargin", "m", None, Q::LineMargin, "ISO courses: the reference line is the smoothest whose footprint (vehicleLength x vehicleWidth along the line) keeps this distance from every cone (>= 0; too large for the lanes is an error at initialization)"), 0.0),
-    at_least(parameter(105, "previewTime", "s", None, Q::PreviewTime, "Preview interval T of the optimal preview control: the command, held over T, minimises the squared distance of the car's predicted position from the path at 20 points over T (T at least previewDistanceMin / vx)"), 0.0),
+    at_least(parameter(105, "previewTime", "s", None, Q::PreviewTime, "Preview horizon of the LQ preview control: the path's lateral position every 0.02 s of travel over it (at least previewDistanceMin / vx) enters the command, with gains from the DARE"), 0.0),
+    at_least(parameter(120, "steeringWeight", "1", None, Q::SteeringWeight, "LQ cost: weight of the squared front-wheel command (rad2) against the squared lateral error (m2), per step (> 0)"), 0.0),
     at_least(parameter(106, "previewDistanceMin", "m", None, Q::PreviewDistanceMin, "Shortest preview distance (> 0)"), 0.0),
     at_least(parameter(109, "steeringRatio", "1", None, Q::SteeringRatio, "Steering-wheel angle per front wheel angle (> 0)"), 0.0),
     at_least(parameter(110, "steeringRateMax", "rad/s", DEG_S, Q::SteeringRateMax, "Fastest steering-wheel rate (> 0)"), 0.0),

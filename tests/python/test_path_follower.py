@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 from scipy.integrate import solve_ivp
-from scipy.linalg import expm
+from scipy.linalg import expm, solve_discrete_are
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2Error
 from fmpy.validation import validate_fmu
@@ -25,8 +25,8 @@ from conftest import FmuMissing
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 V = 100.0 / 3.6
-# The documented defaults (README, driver section): the law's preview and the hands.
-PREVIEW_TIME, PREVIEW_MIN, PREVIEW_POINTS = 0.8, 1.0, 20
+# The documented defaults (README, driver section): the law's preview, weight and sampling, and the hands.
+PREVIEW_TIME, PREVIEW_MIN, STEERING_WEIGHT, LQ_STEP = 4.0, 1.0, 0.1778, 0.02
 RATIO, RATE_MAX, LAG = 16.9, math.radians(800.0), 0.1
 # The driver's internal model: the fixed chassis's nominal linear values (docs/model-spec.md).
 M, IZ, A, B, CAF, CAR = 1570.0, 2230.0, 1.25, 1.31, 124896.0, 197736.0
@@ -50,33 +50,42 @@ def test_fmpy_validates_with_no_problem(driver_fmu_file):
 
 
 def straight_line_law(offset: float, vx: float) -> tuple[float, float]:
-    """(alpha, beta) of MacAdam's command u* = alpha + beta delta (front wheel angle) on the
+    """(alpha, beta) of the LQ preview command u = alpha + beta delta (front wheel angle) on the
     straight reference line y = 0 (the ISO course's entry lane, extended before the entry
     line), the car at y = offset heading along +x with no yaw rate nor lateral velocity: every
-    previewed point is at Y = -offset, and the free response comes from the wheel angle delta
-    alone, so the least-squares command is affine in delta. A second implementation of the
-    README's law: the responses from the exact matrix exponential (scipy), not Runge-Kutta."""
-    vs = max(vx, 5.0)
+    previewed point is at Y = -offset. A second implementation of the README's law: the model
+    sampled by the exact matrix exponential (scipy), not Runge-Kutta, the DARE by scipy's
+    solver, not by Riccati iteration."""
+    vd = max(vx, 1.0)
+    vs = max(vd, 5.0)
     f = np.array([
-        [0.0, vx, 1.0, 0.0, 0.0],
+        [0.0, vd, 1.0, 0.0, 0.0],
         [0.0, 0.0, 0.0, 1.0, 0.0],
-        [0.0, 0.0, -(CAF + CAR) / (M * vs), -(A * CAF - B * CAR) / (M * vs) - vx, CAF / M],
+        [0.0, 0.0, -(CAF + CAR) / (M * vs), -(A * CAF - B * CAR) / (M * vs) - vd, CAF / M],
         [0.0, 0.0, -(A * CAF - B * CAR) / (IZ * vs), -(A * A * CAF + B * B * CAR) / (IZ * vs), A * CAF / IZ],
         [0.0, 0.0, 0.0, 0.0, -1.0 / LAG],
     ])
     g = np.array([0.0, 0.0, 0.0, 0.0, 1.0 / LAG])
-    # Van Loan: expm of [[F, g], [0, 0]] t holds exp(F t) and int_0^t exp(F s) g ds.
+    # Van Loan: expm of [[F, g], [0, 0]] h holds exp(F h) and int_0^h exp(F s) g ds.
     big = np.zeros((6, 6))
     big[:5, :5], big[:5, 5] = f, g
-    horizon = max(PREVIEW_TIME, PREVIEW_MIN / max(vx, 1.0))
-    h, q = [], []
-    for j in range(1, PREVIEW_POINTS + 1):
-        e = expm(big * horizon * j / PREVIEW_POINTS)
-        h.append(e[0, 5])
-        q.append(e[0, 4])  # Y from a unit wheel angle, command 0
-    h, q = np.array(h), np.array(q)
-    den = h @ h
-    return -offset * h.sum() / den, -(q @ h) / den
+    e = expm(big * LQ_STEP)
+    a, b = e[:5, :5], e[:5, 5:6]
+    # The cost weighs the hands' rate v = u - delta: z+ = (A + B e_delta') z + B v.
+    a_v = a + b @ np.eye(5)[4:5]
+    q = np.diag([1.0, 0.0, 0.0, 0.0, 0.0])
+    p = solve_discrete_are(a_v, b, q, np.array([[STEERING_WEIGHT]]))
+    s = STEERING_WEIGHT + (b.T @ p @ b).item()
+    k = (b.T @ p @ a_v / s).ravel()
+    closed = a_v - b @ k[None, :]
+    n = round(max(PREVIEW_TIME, PREVIEW_MIN / vd) / LQ_STEP)
+    v = np.eye(5)[0]
+    preview = []
+    for _ in range(n):
+        preview.append((b.ravel() @ v) / s)
+        v = closed.T @ v
+    # u = v + delta = -k z + delta + sum_j preview_j w_j, z = (0, 0, 0, 0, delta), w_j = -offset.
+    return -offset * sum(preview), 1.0 - k[4]
 
 
 def lag_with_rate_limit(u: float, t: np.ndarray, start: float = 0.0) -> np.ndarray:
@@ -95,7 +104,8 @@ def lag_with_rate_limit(u: float, t: np.ndarray, start: float = 0.0) -> np.ndarr
 @pytest.mark.parametrize("fmi_type", ["CoSimulation", "ModelExchange"])
 @pytest.mark.parametrize("offset", [0.5, -3.0])  # 3 m: the command exceeds the rate limit's band
 def test_short_run_matches_the_closed_form(driver_fmu_file, fmi_type, offset):
-    start = {"x": -60.0, "y": offset, "yaw": 0.0, "vx": V, "yawRate": 0.0}
+    # 200 m before the entry line: the 4 s preview (111 m) stays on the straight for the run.
+    start = {"x": -200.0, "y": offset, "yaw": 0.0, "vx": V, "yawRate": 0.0}
     r = simulate_fmu(
         str(driver_fmu_file),
         fmi_type=fmi_type,
@@ -127,9 +137,9 @@ def test_short_run_matches_the_closed_form(driver_fmu_file, fmi_type, offset):
     np.testing.assert_allclose(r["delta"], r["steeringWheelAngle"] / RATIO, rtol=1e-12)
     np.testing.assert_allclose(r["lateralError"], offset, rtol=0, atol=1e-12)
     np.testing.assert_allclose(r["headingError"], 0.0, atol=1e-12)
-    # 60 m before the entry line, the nearest cone is the entry's own, (0, +-(1.1 b + 0.25)/2).
+    # 200 m before the entry line, the nearest cone is the entry's own, (0, +-(1.1 b + 0.25)/2).
     half_lane = (1.1 * 1.8 + 0.25) / 2
-    nearest = math.hypot(60.0 - 4.7 / 2, max(abs(offset - math.copysign(half_lane, offset)) - 0.9, 0.0))
+    nearest = math.hypot(200.0 - 4.7 / 2, max(abs(offset - math.copysign(half_lane, offset)) - 0.9, 0.0))
     np.testing.assert_allclose(r["coneClearance"], nearest, rtol=1e-12)
     assert not r["courseDone"].any()
 

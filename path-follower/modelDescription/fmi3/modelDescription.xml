@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="PathFollower" instantiationToken="{ff1ce679-0a21-da0f-533a-a09e3056396d}" description="Path-following driver (MacAdam's optimal preview control on an internal linear single-track model of the car): the steer that, held over the preview time, brings the predicted path of the car nearest to the course; neuromuscular lag and steering-wheel rate limit; on the ISO 3888-1 or ISO 3888-2 course or a path file; steers the front wheels and reports the clearance to the cones" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="PathFollower" instantiationToken="{17b8d56c-e5e7-ce2d-98cb-8ba87c8c96e4}" description="Path-following driver (Sharp, Casanova and Symonds' LQ preview control on an internal linear single-track model of the car, along the smoothest line whose footprint keeps lineMargin from the cones): neuromuscular lag and steering-wheel rate limit; on the ISO 3888-1 or ISO 3888-2 course or a path file; steers the front wheels and reports the clearance to the cones" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="PathFollower" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="true"/>
   <CoSimulation modelIdentifier="PathFollower" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
@@ -70,9 +70,11 @@
       <Start value=""/>
     </String>
     <Float64 name="vehicleWidth" valueReference="102" description="Width of the car: the ISO lane widths and the footprint" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="1.8"/>
-    <Float64 name="vehicleLength" valueReference="103" description="Length of the car's footprint, centred at O; the ISO reference line joins the lanes half of it into each (the cones bound the footprint)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="4.7"/>
+    <Float64 name="vehicleLength" valueReference="103" description="Length of the car's footprint, centred at O (the ISO reference line keeps this footprint lineMargin from the cones)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="4.7"/>
     <Float64 name="courseStartX" valueReference="104" description="x of the ISO course's entry line; the course runs along +x from there, the entry lane's centre on y = 0 (not used by course = file)" causality="parameter" variability="fixed" initial="exact" unit="m" start="0.0"/>
-    <Float64 name="previewTime" valueReference="105" description="Preview interval T of the optimal preview control: the command, held over T, minimises the squared distance of the car's predicted position from the path at 20 points over T (T at least previewDistanceMin / vx)" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0" start="0.8"/>
+    <Float64 name="lineMargin" valueReference="119" description="ISO courses: the reference line is the smoothest whose footprint (vehicleLength x vehicleWidth along the line) keeps this distance from every cone (&gt;= 0; too large for the lanes is an error at initialization)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.1"/>
+    <Float64 name="previewTime" valueReference="105" description="Preview horizon of the LQ preview control: the path's lateral position every 0.02 s of travel over it (at least previewDistanceMin / vx) enters the command, with gains from the DARE" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0" start="4.0"/>
+    <Float64 name="steeringWeight" valueReference="120" description="LQ cost: weight of the squared front-wheel command (rad2) against the squared lateral error (m2), per step (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" start="0.1778"/>
     <Float64 name="previewDistanceMin" valueReference="106" description="Shortest preview distance (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="1.0"/>
     <Float64 name="steeringRatio" valueReference="109" description="Steering-wheel angle per front wheel angle (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="1" min="0.0" start="16.9"/>
     <Float64 name="steeringRateMax" valueReference="110" description="Fastest steering-wheel rate (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="rad/s" displayUnit="deg/s" min="0.0" start="13.962634015954636"/>
@@ -95,11 +97,11 @@
     <ContinuousStateDerivative valueReference="16" dependencies="1 2 3 4 5 6 11"/>
     <InitialUnknown valueReference="10" dependencies="109"/>
     <InitialUnknown valueReference="11" dependencies=""/>
-    <InitialUnknown valueReference="12" dependencies="1 2 100 101 102 103 104"/>
-    <InitialUnknown valueReference="13" dependencies="1 2 3 100 101 102 103 104"/>
+    <InitialUnknown valueReference="12" dependencies="1 2 100 101 102 103 104 119"/>
+    <InitialUnknown valueReference="13" dependencies="1 2 3 100 101 102 103 104 119"/>
     <InitialUnknown valueReference="14" dependencies="1 2 3 100 102 103 104"/>
-    <InitialUnknown valueReference="15" dependencies="1 2 100 101 102 103 104"/>
-    <InitialUnknown valueReference="16" dependencies="1 2 3 4 5 6 100 101 102 103 104 105 106 109 110 111 113 114 115 116 117 118"/>
-    <InitialUnknown valueReference="50" dependencies="100 101 102 103 104"/>
+    <InitialUnknown valueReference="15" dependencies="1 2 100 101 102 103 104 119"/>
+    <InitialUnknown valueReference="16" dependencies="1 2 3 4 5 6 100 101 102 103 104 105 106 109 110 111 113 114 115 116 117 118 119 120"/>
+    <InitialUnknown valueReference="50" dependencies="100 101 102 103 104 119"/>
   </ModelStructure>
 </fmiModelDescription>
