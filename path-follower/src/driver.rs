@@ -96,7 +96,7 @@ const RK4_REACH: f64 = 0.5;
 /// rate limit) are human values, not tuned. See the README's "Defaults".
 pub const DEFAULT: Params = Params {
     preview_time: 4.0,
-    steering_weight: 0.1778,
+    steering_weight: 0.1334,
     preview_distance_min: 1.0,
     model: CarModel { mass: 1570.0, yaw_inertia: 2230.0, a: 1.25, b: 1.31, caf: 124_896.0, car: 197_736.0 },
     steering_ratio: 16.9,

@@ -76,6 +76,21 @@ impl Tableau {
         self.basis[r] = c;
     }
 
+    /// Turns `cost` (the costs of the columns) into reduced costs: minus, for every row, the
+    /// cost of its basic variable times the row, in the columns `priced` selects.
+    fn price(&self, cost: &mut [f64], basic_cost: impl Fn(usize) -> f64, priced: impl Fn(usize) -> bool) {
+        for i in 0..self.rows {
+            let cb = basic_cost(self.basis[i]);
+            if cb != 0.0 {
+                for (j, c) in cost.iter_mut().enumerate() {
+                    if priced(j) {
+                        *c -= cb * self.at(i, j);
+                    }
+                }
+            }
+        }
+    }
+
     /// Minimises over the columns below `allowed`; `cost` is the reduced-cost row (its last
     /// entry minus the objective's value).
     fn run(&mut self, cost: &mut [f64], allowed: usize) -> Result<(), Failure> {
@@ -174,15 +189,8 @@ pub fn minimize(objective: &[f64], constraints: &[Constraint]) -> Result<Vec<f64
     // Phase 1: drive the artificial variables to zero.
     let first_artificial = n + slacks;
     let mut cost = vec![0.0; width];
-    for i in 0..rows {
-        if t.basis[i] >= first_artificial {
-            for j in 0..width {
-                if j < first_artificial || j == width - 1 {
-                    cost[j] -= t.at(i, j);
-                }
-            }
-        }
-    }
+    // (The artificials' own reduced costs stay 0: they are the basis.)
+    t.price(&mut cost, |b| if b >= first_artificial { 1.0 } else { 0.0 }, |j| j < first_artificial || j == width - 1);
     t.run(&mut cost, width - 1)?;
     let scale = constraints.iter().map(|c| c.rhs.abs()).fold(1.0, f64::max);
     if -cost[width - 1] > 1e-9 * scale {
@@ -199,14 +207,7 @@ pub fn minimize(objective: &[f64], constraints: &[Constraint]) -> Result<Vec<f64
     // Phase 2: the objective, artificials barred from entering.
     let mut cost = vec![0.0; width];
     cost[..n].copy_from_slice(objective);
-    for i in 0..rows {
-        let cb = if t.basis[i] < n { objective[t.basis[i]] } else { 0.0 };
-        if cb != 0.0 {
-            for j in 0..width {
-                cost[j] -= cb * t.at(i, j);
-            }
-        }
-    }
+    t.price(&mut cost, |b| if b < n { objective[b] } else { 0.0 }, |_| true);
     t.run(&mut cost, first_artificial)?;
     let mut x = vec![0.0; n];
     for i in 0..rows {

@@ -160,7 +160,7 @@ pub static VARIABLES: [Variable<Quantity>; 32] = [
     parameter(104, "courseStartX", "m", None, Q::CourseStartX, "x of the ISO course's entry line; the course runs along +x from there, the entry lane's centre on y = 0 (not used by course = file)"),
     at_least(parameter(119, "lineMargin", "m", None, Q::LineMargin, "ISO courses: the reference line is the smoothest whose footprint (vehicleLength x vehicleWidth along the line) keeps this distance from every cone (>= 0; too large for the lanes is an error at initialization)"), 0.0),
     at_least(parameter(105, "previewTime", "s", None, Q::PreviewTime, "Preview horizon of the LQ preview control: the path's lateral position every 0.02 s of travel over it (at least previewDistanceMin / vx) enters the command, with gains from the DARE"), 0.0),
-    at_least(parameter(120, "steeringWeight", "1", None, Q::SteeringWeight, "LQ cost: weight of the squared front-wheel command (rad2) against the squared lateral error (m2), per step (> 0)"), 0.0),
+    at_least(parameter(120, "steeringWeight", "1", None, Q::SteeringWeight, "LQ preview cost: weight of the squared rate of the hands (command minus front wheel angle, rad2) against the squared lateral error (m2), per 0.02 s step (> 0)"), 0.0),
     at_least(parameter(106, "previewDistanceMin", "m", None, Q::PreviewDistanceMin, "Shortest preview distance (> 0)"), 0.0),
     at_least(parameter(109, "steeringRatio", "1", None, Q::SteeringRatio, "Steering-wheel angle per front wheel angle (> 0)"), 0.0),
     at_least(parameter(110, "steeringRateMax", "rad/s", DEG_S, Q::SteeringRateMax, "Fastest steering-wheel rate (> 0)"), 0.0),

@@ -223,8 +223,9 @@ fn the_command_is_the_first_of_the_optimal_sequence() {
         for r in c + 1..steps {
             let f = normal[r][c] / normal[c][c];
             if f != 0.0 {
-                for j in c..=steps {
-                    normal[r][j] -= f * normal[c][j];
+                let pivot = normal[c].clone();
+                for (v, p) in normal[r][c..].iter_mut().zip(&pivot[c..]) {
+                    *v -= f * p;
                 }
             }
         }
@@ -383,9 +384,9 @@ fn the_steering_rate_limit_holds_and_the_lag_is_solved_exactly() {
 
 /// Not an acceptance test: the least cone clearance of this car on both courses with the
 /// defaults (whose internal model is the chassis) and with a driver that knows this car,
-/// printed for the README (about 2 minutes: the nearly rigid internal model is stiff).
+/// printed for the README (about 15 s).
 #[test]
-#[ignore = "a report, about 2 minutes: run with --ignored --nocapture"]
+#[ignore = "a report, about 15 s: run with --ignored --nocapture"]
 fn reports_the_clearance_by_speed() {
     for (course, speeds) in [
         (Standard::Iso3888_2, [20.0, 40.0, 60.0, 70.0, 80.0]),

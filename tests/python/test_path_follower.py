@@ -26,7 +26,7 @@ from conftest import FmuMissing
 REPO_ROOT = Path(__file__).resolve().parents[2]
 V = 100.0 / 3.6
 # The documented defaults (README, driver section): the law's preview, weight and sampling, and the hands.
-PREVIEW_TIME, PREVIEW_MIN, STEERING_WEIGHT, LQ_STEP = 4.0, 1.0, 0.1778, 0.02
+PREVIEW_TIME, PREVIEW_MIN, STEERING_WEIGHT, LQ_STEP = 4.0, 1.0, 0.1334, 0.02
 RATIO, RATE_MAX, LAG = 16.9, math.radians(800.0), 0.1
 # The driver's internal model: the fixed chassis's nominal linear values (docs/model-spec.md).
 M, IZ, A, B, CAF, CAR = 1570.0, 2230.0, 1.25, 1.31, 124896.0, 197736.0
