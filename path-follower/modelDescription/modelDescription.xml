@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="PathFollower" guid="{77dd36ca-d0b5-f909-1503-5176e178c488}" description="Path-following driver (Sharp, Casanova and Symonds' LQ preview control on an internal linear single-track model of the car, along the smoothest line whose footprint keeps lineMargin from the cones): neuromuscular lag and steering-wheel rate limit; on the ISO 3888-1 or ISO 3888-2 course or a path file; steers the front wheels and reports the clearance to the cones" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="PathFollower" guid="{e000f382-9ded-8bbe-30c3-8fb93a069d87}" description="Path-following driver (Sharp, Casanova and Symonds' LQ preview control on an internal linear single-track model of the car, along the smoothest line whose footprint keeps lineMargin from the cones): neuromuscular lag and steering-wheel rate limit; on the ISO 3888-1 or ISO 3888-2 course or a path file; steers the front wheels and reports the clearance to the cones" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="PathFollower" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="PathFollower" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -113,7 +113,7 @@
     <ScalarVariable name="previewTime" valueReference="105" description="Preview horizon of the LQ preview control: the path's lateral position every 0.02 s of travel over it (at least previewDistanceMin / vx) enters the command, with gains from the DARE" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.0" start="4.0"/>
     </ScalarVariable>
-    <ScalarVariable name="steeringWeight" valueReference="120" description="LQ cost: weight of the squared front-wheel command (rad2) against the squared lateral error (m2), per step (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="steeringWeight" valueReference="120" description="LQ preview cost: weight of the squared rate of the hands (command minus front wheel angle, rad2) against the squared lateral error (m2), per 0.02 s step (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1" min="0.0" start="0.1334"/>
     </ScalarVariable>
     <ScalarVariable name="previewDistanceMin" valueReference="106" description="Shortest preview distance (&gt; 0)" causality="parameter" variability="fixed" initial="exact">

@@ -129,10 +129,14 @@ impl Line {
         (0..=n).map(|i| self.curvature(i as f64 / 100.0).abs()).fold(0.0, f64::max)
     }
 
-    /// Points every `spacing` m from x = 0 to the end and at every knot, shifted by `start_x`.
+    /// Points every `spacing` m from x = 0 to the end and at every knot, shifted by `start_x`,
+    /// and one `spacing` before the entry line: a polyline continues straight along its first
+    /// segment, which is then the entry lane's centre line exactly (the spline's first chord
+    /// is not: its slope, about 1e-5, put a car 200 m before the entry line 3 mm off).
     pub fn points(&self, start_x: f64, spacing: f64) -> Vec<[f64; 2]> {
         let n = (self.end() / spacing).ceil() as usize;
         let mut xs: Vec<f64> = (0..=n).map(|k| (k as f64 * spacing).min(self.end())).collect();
+        xs.push(-spacing);
         xs.extend((0..self.ypp.len()).map(|j| j as f64 * self.spacing));
         xs.sort_by(f64::total_cmp);
         xs.dedup_by(|a, b| (*a - *b).abs() < 1e-9);

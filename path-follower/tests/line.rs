@@ -130,3 +130,17 @@ fn the_line_is_c2_straight_outside_the_course_and_below_the_old_peak_curvature()
         assert!(peak < old, "{standard:?}: {peak} against {old}");
     }
 }
+
+#[test]
+fn before_the_entry_line_the_path_is_the_entry_lane_centre_line() {
+    // The FMU's path (the line as a polyline, continued straight beyond its ends): a car far
+    // before the entry line is exactly its offset from y = 0 off it.
+    use path_follower::follower_fmu::Geometry;
+    for standard in [Standard::Iso3888_1, Standard::Iso3888_2] {
+        let g = Geometry::iso(standard, 1.8, LENGTH, LINE_MARGIN_DEFAULT, 0.0).unwrap();
+        for (x, y) in [(-200.0, 0.5), (-20.0, -3.0), (-0.1, 0.2)] {
+            let p = g.path.project([x, y]);
+            assert!((p.lateral - y).abs() < 1e-12 && p.heading == 0.0, "{standard:?} ({x}, {y}): {p:?}");
+        }
+    }
+}
