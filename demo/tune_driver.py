@@ -13,7 +13,8 @@ the LQ preview control's cost of the hands' rate against the squared lateral err
 internal model is not tuned: it is the fixed chassis's nominal linear single-track model
 (docs/model-spec.md), set once in the driver's defaults. previewTime (4 s) is not varied: it is
 the horizon over which the LQ gains have decayed (chosen from the gains, path-follower/README.md),
-not a gain of the law; previewDistanceMin (1 m) has no effect at 100 km/h. The hands stay human: neuromuscularLag 0.1 s (McRuer's neuromuscular lag),
+not a gain of the law; previewDistanceMin (1 m) has no effect at 100 km/h. The hands stay
+human: neuromuscularLag 0.1 s (McRuer's neuromuscular lag),
 steeringRateMax 800 deg/s (a fast test driver's), and steeringRatio is the car's.
 
 Objective, fixed before the grid was run: maximise the least coneClearance up to the exit line
