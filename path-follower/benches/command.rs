@@ -1,6 +1,6 @@
 //! What one steering command costs: the LQ preview law with its gains computed once per speed
 //! (as the FMU holds them), against computing the gains every time, and the one-off costs of
-//! the gains and of the reference line. `cargo bench -p path-follower --bench command`.
+//! the gains and of the reference line, and the projection of O a command starts with. `cargo bench -p path-follower --bench command`.
 
 use std::hint::black_box;
 
@@ -23,6 +23,7 @@ fn main() {
     c.bench_function("command, gains computed each time", |b| {
         b.iter(|| command(black_box(&DEFAULT), &g.path, black_box(&pose), black_box(0.01)))
     });
+    c.bench_function("projection of O on the line", |b| b.iter(|| g.path.project(black_box([pose.x, pose.y]))));
     c.bench_function("gains at one speed", |b| b.iter(|| Gains::new(black_box(&DEFAULT), black_box(v))));
     for (name, standard) in [("ISO 3888-1", Standard::Iso3888_1), ("ISO 3888-2", Standard::Iso3888_2)] {
         let track = Track::new(standard, 1.8);

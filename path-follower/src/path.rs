@@ -15,7 +15,13 @@ pub struct Path {
     points: Vec<[f64; 2]>,
     /// Arc length at each point, from 0.
     s: Vec<f64>,
+    /// The bounding box (x min, y min, x max, y max) of each run of CHUNK segments: the
+    /// projection skips the runs that cannot hold the nearest point.
+    boxes: Vec<[f64; 4]>,
 }
+
+/// Segments per bounding box of `Path::project`.
+const CHUNK: usize = 16;
 
 /// Where a point lies relative to the path.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -72,7 +78,17 @@ impl Path {
                 s.push(next);
             }
         }
-        Ok(Path { points, s })
+        let boxes = (0..points.len() - 1)
+            .step_by(CHUNK)
+            .map(|i| {
+                points[i..(i + CHUNK + 1).min(points.len())]
+                    .iter()
+                    .fold([f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY], |b, p| {
+                        [b[0].min(p[0]), b[1].min(p[1]), b[2].max(p[0]), b[3].max(p[1])]
+                    })
+            })
+            .collect();
+        Ok(Path { points, s, boxes })
     }
 
     pub fn length(&self) -> f64 {
@@ -90,29 +106,49 @@ impl Path {
     }
 
     /// The nearest point of the path (extended straight beyond its ends) to `p`; of equally
-    /// near points, the first along the path.
+    /// near points, the first along the path. The same as trying every segment in order: the
+    /// runs of segments whose bounding box is farther than a distance already reached are
+    /// skipped (the first and last runs never: their end segments extend beyond the box).
     pub fn project(&self, p: [f64; 2]) -> Projection {
+        let gap2 = |b: &[f64; 4]| {
+            let dx = (b[0] - p[0]).max(p[0] - b[2]).max(0.0);
+            let dy = (b[1] - p[1]).max(p[1] - b[3]).max(0.0);
+            dx * dx + dy * dy
+        };
+        // A distance reached: that of the run whose box is nearest, tried first.
+        let nearest = (0..self.boxes.len()).min_by(|&a, &b| gap2(&self.boxes[a]).total_cmp(&gap2(&self.boxes[b])));
+        let reached = self.project_runs(p, nearest.into_iter()).map_or(f64::INFINITY, |(d2, _)| d2);
+        let last = self.boxes.len() - 1;
+        let runs = (0..self.boxes.len()).filter(|&k| k == 0 || k == last || gap2(&self.boxes[k]) <= reached);
+        self.project_runs(p, runs).expect("at least one segment").1
+    }
+
+    /// The nearest point over the segments of the runs `runs`, in that order, and its squared
+    /// distance; of equally near points, the first tried.
+    fn project_runs(&self, p: [f64; 2], runs: impl Iterator<Item = usize>) -> Option<(f64, Projection)> {
         let last = self.points.len() - 2;
         let mut best: Option<(f64, Projection)> = None;
-        for i in 0..=last {
-            let (a, u, len) = self.segment(i);
-            let (dx, dy) = (p[0] - a[0], p[1] - a[1]);
-            let along = dx * u[0] + dy * u[1];
-            let t = match (i == 0, i == last) {
-                (true, true) => along,
-                (true, false) => along.min(len),
-                (false, true) => along.max(0.0),
-                (false, false) => along.clamp(0.0, len),
-            };
-            let (ex, ey) = (dx - t * u[0], dy - t * u[1]);
-            let d2 = ex * ex + ey * ey;
-            if best.is_none_or(|(b, _)| d2 < b) {
-                let side = u[0] * dy - u[1] * dx;
-                let lateral = (d2.sqrt()).copysign(if side == 0.0 { 1.0 } else { side });
-                best = Some((d2, Projection { s: self.s[i] + t, lateral, heading: u[1].atan2(u[0]) }));
+        for k in runs {
+            for i in k * CHUNK..((k + 1) * CHUNK).min(last + 1) {
+                let (a, u, len) = self.segment(i);
+                let (dx, dy) = (p[0] - a[0], p[1] - a[1]);
+                let along = dx * u[0] + dy * u[1];
+                let t = match (i == 0, i == last) {
+                    (true, true) => along,
+                    (true, false) => along.min(len),
+                    (false, true) => along.max(0.0),
+                    (false, false) => along.clamp(0.0, len),
+                };
+                let (ex, ey) = (dx - t * u[0], dy - t * u[1]);
+                let d2 = ex * ex + ey * ey;
+                if best.is_none_or(|(b, _)| d2 < b) {
+                    let side = u[0] * dy - u[1] * dx;
+                    let lateral = (d2.sqrt()).copysign(if side == 0.0 { 1.0 } else { side });
+                    best = Some((d2, Projection { s: self.s[i] + t, lateral, heading: u[1].atan2(u[0]) }));
+                }
             }
         }
-        best.expect("at least one segment").1
+        best
     }
 
     /// The segment that holds arc length `s` (the first or last beyond the ends).

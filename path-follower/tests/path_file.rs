@@ -2,6 +2,10 @@
 
 use path_follower::path::{parse_csv, read_file, Path};
 
+use path_follower::course::Standard;
+use path_follower::follower_fmu::Geometry;
+use path_follower::line::LINE_MARGIN_DEFAULT;
+
 #[test]
 fn good_files_with_and_without_header() {
     let p = parse_csv("x,y\n0,0\n3,4\n3,10\n").unwrap();
@@ -73,4 +77,58 @@ fn projection_onto_a_polyline_and_beyond_its_ends() {
     assert_eq!(p.point_at(-2.0), [-2.0, 0.0]);
     assert_eq!(p.point_at(13.0), [10.0, 3.0]);
     assert_eq!(p.point_at(24.0), [10.0, 14.0]);
+}
+
+/// The nearest point by trying every segment in order (the definition `Path::project` keeps
+/// while skipping far runs of segments): (arc length, signed distance) of the first nearest.
+fn brute_force(points: &[[f64; 2]], p: [f64; 2]) -> (f64, f64) {
+    let last = points.len() - 2;
+    let (mut best, mut s0) = (None::<(f64, f64, f64)>, 0.0);
+    for i in 0..=last {
+        let (a, b) = (points[i], points[i + 1]);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        let u = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
+        let (dx, dy) = (p[0] - a[0], p[1] - a[1]);
+        let mut t = dx * u[0] + dy * u[1];
+        if i > 0 {
+            t = t.max(0.0);
+        }
+        if i < last {
+            t = t.min(len);
+        }
+        let d2 = (dx - t * u[0]).powi(2) + (dy - t * u[1]).powi(2);
+        if best.is_none_or(|(b2, _, _)| d2 < b2) {
+            let side = u[0] * dy - u[1] * dx;
+            best = Some((d2, s0 + t, d2.sqrt().copysign(if side == 0.0 { 1.0 } else { side })));
+        }
+        s0 += len;
+    }
+    let (_, s, lateral) = best.unwrap();
+    (s, lateral)
+}
+
+#[test]
+fn the_projection_is_the_nearest_point_over_every_segment() {
+    // The ISO line, a spiral that passes near itself and a path of one segment, against the
+    // brute force, at points spread over and around them (a fixed pseudo-random sequence).
+    let iso = Geometry::iso(Standard::Iso3888_2, 1.8, 4.7, LINE_MARGIN_DEFAULT, 0.0).unwrap().path;
+    let spiral: Vec<[f64; 2]> =
+        (0..600).map(|k| k as f64 * 0.05).map(|a| [(5.0 + a) * a.cos(), (5.0 + a) * a.sin()]).collect();
+    let mut seed = 12345u64;
+    let mut next = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for points in [iso.points().to_vec(), spiral, vec![[0.0, 0.0], [3.0, 4.0]]] {
+        let path = Path::new(points.clone()).unwrap();
+        for _ in 0..3000 {
+            let p = [next() * 120.0 - 40.0, next() * 80.0 - 40.0];
+            let (s, lateral) = brute_force(&points, p);
+            let q = path.project(p);
+            assert!(
+                (q.s - s).abs() < 1e-9 && (q.lateral - lateral).abs() < 1e-9,
+                "{p:?}: {q:?} against ({s}, {lateral})"
+            );
+        }
+    }
 }
