@@ -3,7 +3,7 @@
 #![forbid(unsafe_code)]
 
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use crate::course::{Standard, Track};
 use crate::driver::{self, Gains, Params, Pose};
@@ -48,6 +48,43 @@ impl Geometry {
     }
 }
 
+/// The ISO geometries this process has built, newest last, by the bits of (vehicleWidth,
+/// vehicleLength, lineMargin, courseStartX): the reference line is a linear programme solved in
+/// tens of milliseconds (50 ms on ISO 3888-1), a pure function of these parameters, and masters
+/// instantiate or reset the driver with the same ones for every run of a study (the boundary
+/// tests' 2000 life cycles took 137 s of it).
+type IsoKey = (Standard, [u64; 4]);
+static ISO_GEOMETRIES: Mutex<Vec<(IsoKey, Arc<Geometry>)>> = Mutex::new(Vec::new());
+/// Enough for both courses of a few vehicles; older ones are built again when asked for.
+const ISO_GEOMETRIES_KEPT: usize = 8;
+
+/// The ISO course of these parameters, from the process's memo or built (and kept) now.
+fn iso_geometry(
+    standard: Standard,
+    width: f64,
+    length: f64,
+    margin: f64,
+    start_x: f64,
+) -> Result<Arc<Geometry>, String> {
+    let key = (standard, [width, length, margin, start_x].map(f64::to_bits));
+    // A panic elsewhere while the lock was held cannot leave the list half-written (push and
+    // remove only), so a poisoned lock is still a good memo.
+    let memo = || ISO_GEOMETRIES.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    if let Some((_, g)) = memo().iter().find(|(k, _)| *k == key) {
+        return Ok(g.clone());
+    }
+    // Built without the lock: other instances' lookups do not wait for the programme.
+    let g = Arc::new(Geometry::iso(standard, width, length, margin, start_x)?);
+    let mut kept = memo();
+    if !kept.iter().any(|(k, _)| *k == key) {
+        if kept.len() == ISO_GEOMETRIES_KEPT {
+            kept.remove(0);
+        }
+        kept.push((key, g.clone()));
+    }
+    Ok(g)
+}
+
 #[derive(Debug, Clone)]
 pub struct FollowerFmu {
     course: i32,
@@ -73,22 +110,23 @@ impl FollowerFmu {
         if let Some(g) = &self.geometry {
             return Ok(g.clone());
         }
-        let g = Arc::new(match self.course {
+        let g = match self.course {
             COURSE_ISO3888_1 | COURSE_ISO3888_2 => {
                 let standard = if self.course == COURSE_ISO3888_1 { Standard::Iso3888_1 } else { Standard::Iso3888_2 };
                 let (w, l, m) = (self.vehicle_width, self.vehicle_length, self.line_margin);
-                Geometry::iso(standard, w, l, m, self.course_start_x).map_err(FmuError::error)?
+                iso_geometry(standard, w, l, m, self.course_start_x).map_err(FmuError::error)?
             }
             _ => {
                 if self.path_file.is_empty() {
                     return Err("course = file needs a pathFile".into());
                 }
-                // An absolute pathFile stays as it is: join keeps it.
+                // An absolute pathFile stays as it is: join keeps it. Read again every time:
+                // the file may have changed between runs.
                 let file = self.resources.join(&self.path_file);
                 let path = path::read_file(&file).map_err(FmuError::error)?;
-                Geometry { length: path.length(), path, cones: Vec::new() }
+                Arc::new(Geometry { length: path.length(), path, cones: Vec::new() })
             }
-        });
+        };
         self.geometry = Some(g.clone());
         Ok(g)
     }
@@ -305,5 +343,32 @@ impl FmuModel for FollowerFmu {
         let u = self.command()?;
         dx[0] = driver::steering_rate(&self.params, u, self.steering_wheel_angle);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The memo gives what building gives, for its own parameters only, and forgets the
+    /// oldest past its size. (Start lines of -101 m and below: no other test asks for them.)
+    #[test]
+    fn iso_geometries_are_remembered_by_their_parameters() {
+        let built = |w: f64, x: f64| Geometry::iso(Standard::Iso3888_2, w, 4.7, LINE_MARGIN_DEFAULT, x).unwrap();
+        let first = iso_geometry(Standard::Iso3888_2, 1.8, 4.7, LINE_MARGIN_DEFAULT, -101.0).unwrap();
+        assert_eq!(*first, built(1.8, -101.0));
+        let again = iso_geometry(Standard::Iso3888_2, 1.8, 4.7, LINE_MARGIN_DEFAULT, -101.0).unwrap();
+        assert!(Arc::ptr_eq(&first, &again), "the same parameters are built again");
+        let narrower = iso_geometry(Standard::Iso3888_2, 1.7, 4.7, LINE_MARGIN_DEFAULT, -101.0).unwrap();
+        assert_eq!(*narrower, built(1.7, -101.0));
+        assert_ne!(*narrower, *first);
+        let other_course = iso_geometry(Standard::Iso3888_1, 1.8, 4.7, LINE_MARGIN_DEFAULT, -101.0).unwrap();
+        assert_ne!(other_course.length, first.length);
+        for k in 0..ISO_GEOMETRIES_KEPT {
+            iso_geometry(Standard::Iso3888_2, 1.8, 4.7, LINE_MARGIN_DEFAULT, -102.0 - k as f64).unwrap();
+        }
+        let rebuilt = iso_geometry(Standard::Iso3888_2, 1.8, 4.7, LINE_MARGIN_DEFAULT, -101.0).unwrap();
+        assert!(!Arc::ptr_eq(&first, &rebuilt), "the memo keeps more than ISO_GEOMETRIES_KEPT");
+        assert_eq!(*rebuilt, *first);
     }
 }
