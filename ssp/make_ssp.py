@@ -23,7 +23,12 @@ What the SSD says, and why it is written this way for the two masters that read 
   connection), where libcosim and fmpy.ssp apply the default.
 * DefaultExperiment gives start and stop time; SSP 1.0 has no step size, so the step is the
   OSP annotation osp:FixedStepAlgorithm baseStepSize that libcosim reads (run_ssp.py reads it for
-  fmpy too). libcosim reads elements by their prefixes (ssd:, ssc:, ssv:, osp:) rather than by
+  fmpy too).
+* The System carries OMSimulator's annotation (type org.openmodelica, oms:FixedStepMaster
+  "oms-ma" with the same step), last in the System as the schema orders it: SSP 1.0 cannot say
+  whether a system is weakly or strongly coupled, and OMSimulator refuses to import a system
+  without it ("[NewSystem] internal error", its issues 1094 and 1318). libcosim and fmpy.ssp
+  ignore it. No annotation inside a Component: OMSimulator rejects one there. libcosim reads elements by their prefixes (ssd:, ssc:, ssv:, osp:) rather than by
   namespace, so those prefixes are used exactly.
 """
 
@@ -45,6 +50,8 @@ NS_SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 NS_SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 NS_SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 NS_OSP = "http://opensimulationplatform.com/SSP/OSPAnnotations"
+# The namespace OMSimulator writes for its own annotations (its oms:snapshot and SSD exports).
+NS_OMS = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"
 
 # SSP 1.0 makes this the default of a Component's type, and libcosim and fmpy.ssp read it so;
 # OMSimulator skips a Component without the attribute. Written out, all three agree.
@@ -213,6 +220,7 @@ def _document(name: str, description: str, components: list[str], connections: l
     xmlns:ssc="{NS_SSC}"
     xmlns:ssv="{NS_SSV}"
     xmlns:osp="{NS_OSP}"
+    xmlns:oms="{NS_OMS}"
     generationTool="oscillatable-pack-chassis ssp/make_ssp.py">
   <ssd:System name={quoteattr(name)} description={quoteattr(description)}>
     <ssd:Elements>
@@ -221,6 +229,15 @@ def _document(name: str, description: str, components: list[str], connections: l
     <ssd:Connections>
 {lines}
     </ssd:Connections>
+    <ssd:Annotations>
+      <ssc:Annotation type="org.openmodelica">
+        <oms:Annotations>
+          <oms:SimulationInformation>
+            <oms:FixedStepMaster description="oms-ma" stepSize="{_real(step_size)}" absoluteTolerance="0.0001" relativeTolerance="0.0001"/>
+          </oms:SimulationInformation>
+        </oms:Annotations>
+      </ssc:Annotation>
+    </ssd:Annotations>
   </ssd:System>
   <ssd:Units>
 {units}

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import sys
 import zipfile
 from pathlib import Path
@@ -237,6 +238,37 @@ def case(e: make_ssp.Experiment, defaults: dict, grid_of) -> Case:
     return Case(e, {**defaults, **e.steering}, grid_of(e.start_time, e.stop_time, e.step_size))
 
 
+OMS_NS = {"oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
+
+
+def assert_omsimulator_reads(root) -> None:
+    """What OMSimulator's SSD import needs, read from its sources (src/OMSimulatorLib: System,
+    ComponentFMUCS, Values; it cannot be run here): a System-level annotation of type
+    org.openmodelica naming its fixed-step master, without which the import stops with
+    "[NewSystem] internal error" (its issues 1094, 1318); a Component type, if present, that is
+    the FMU type; no Annotations inside a Component (an import error there); parameter values
+    only as ssv:Real, ssv:Integer, ssv:Boolean or ssv:String; plain identifiers as names (a
+    hyphen is refused, its issue 751)."""
+    from fmpy.ssp import ssd as fmpy_ssd
+
+    ns = {**fmpy_ssd.ns, **OMS_NS}
+    system = root.find("ssd:System", namespaces=ns)
+    assert system[-1].tag == f"{{{ns['ssd']}}}Annotations", "the System's annotation comes last"
+    annotation = system.find("ssd:Annotations/ssc:Annotation", namespaces=ns)
+    assert annotation.get("type") == "org.openmodelica"
+    master = annotation.find("oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster", namespaces=ns)
+    assert master.get("description") == "oms-ma"
+    osp_step = root.find(".//osp:FixedStepAlgorithm", namespaces={"osp": make_ssp.NS_OSP}).get("baseStepSize")
+    assert float(master.get("stepSize")) == float(osp_step), "both masters step alike"
+    components = root.findall(".//ssd:Component", namespaces=ns)
+    assert [c.get("type") for c in components] == ["application/x-fmu-sharedlibrary"] * len(components)
+    assert all(c.find("ssd:Annotations", namespaces=ns) is None for c in components)
+    values = root.findall(".//ssv:Parameter/*", namespaces=ns)
+    assert values and {etree.QName(v).localname for v in values} <= {"Real", "Integer", "Boolean", "String"}
+    names = [root.get("name"), system.get("name")] + [c.get("name") for c in components]
+    assert all(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", n) for n in names), names
+
+
 # --------------------------------------------------------------------------------------------
 # Tests
 # --------------------------------------------------------------------------------------------
@@ -257,9 +289,8 @@ def test_ssd_is_valid_ssp_1_0(build_ssp):
     assert root.nsmap["ssv"] == "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
     assert root.get("version") == "1.0"
     fmpy_ssd.validate_tree(root, "SystemStructureDescription.xsd")
-    # OMSimulator skips a Component whose type is absent (SSP 1.0's default is not applied).
-    components = root.findall(".//ssd:Component", namespaces=fmpy_ssd.ns)
-    assert [c.get("type") for c in components] == ["application/x-fmu-sharedlibrary"] * 2
+    assert len(root.findall(".//ssd:Component", namespaces=fmpy_ssd.ns)) == 2
+    assert_omsimulator_reads(root)
     sets = root.findall(".//ssv:ParameterSet", namespaces=fmpy_ssd.ns)
     assert len(sets) == 2
     for s in sets:

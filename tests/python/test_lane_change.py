@@ -27,7 +27,7 @@ sys.path.insert(0, str(REPO_ROOT / "ssp"))
 
 import make_ssp  # noqa: E402
 import run_ssp  # noqa: E402
-from test_cosimulation import fmpy_ssp_grid, libcosim_grid  # noqa: E402
+from test_cosimulation import assert_omsimulator_reads, fmpy_ssp_grid, libcosim_grid  # noqa: E402
 
 SHORT = dataclasses.replace(make_ssp.LANE_CHANGE, name="DriverLaneChangeShort", stop_time=3.0)
 # libcosim (libcosimpy 0.0.x) lists no FMI Enumeration variable ("No such variable:
@@ -95,8 +95,8 @@ def test_lane_change_ssd_is_valid_ssp_1_0(lane_change_ssp):
     fmpy_ssd.validate_tree(root, "SystemStructureDescription.xsd")
     for s in root.findall(".//ssv:ParameterSet", namespaces=fmpy_ssd.ns):
         fmpy_ssd.validate_tree(s, "SystemStructureParameterValues.xsd")
-    assert [c.get("type") for c in root.findall(".//ssd:Component", namespaces=fmpy_ssd.ns)] == [
-        "application/x-fmu-sharedlibrary"] * 2
+    assert len(root.findall(".//ssd:Component", namespaces=fmpy_ssd.ns)) == 2
+    assert_omsimulator_reads(root)
     setup = run_ssp.read_setup(lane_change_ssp)
     assert setup.parameters["OscillatablePackChassis"]["dynamics"] == 2
     assert setup.parameters["PathFollower"]["course"] == 1
