@@ -28,8 +28,9 @@ What the SSD says, and why it is written this way for the two masters that read 
   "oms-ma" with the same step), last in the System as the schema orders it: SSP 1.0 cannot say
   whether a system is weakly or strongly coupled, and OMSimulator refuses to import a system
   without it ("[NewSystem] internal error", its issues 1094 and 1318). libcosim and fmpy.ssp
-  ignore it. No annotation inside a Component: OMSimulator rejects one there. libcosim reads elements by their prefixes (ssd:, ssc:, ssv:, osp:) rather than by
-  namespace, so those prefixes are used exactly.
+  ignore it. No annotation inside a Component: OMSimulator rejects one there.
+* libcosim reads elements by their prefixes (ssd:, ssc:, ssv:, osp:) rather than by namespace,
+  and OMSimulator its own by the prefix oms:, so those prefixes are used exactly.
 """
 
 from __future__ import annotations

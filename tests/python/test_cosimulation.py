@@ -238,20 +238,17 @@ def case(e: make_ssp.Experiment, defaults: dict, grid_of) -> Case:
     return Case(e, {**defaults, **e.steering}, grid_of(e.start_time, e.stop_time, e.step_size))
 
 
-OMS_NS = {"oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
-
-
 def assert_omsimulator_reads(root) -> None:
     """What OMSimulator's SSD import needs, read from its sources (src/OMSimulatorLib: System,
     ComponentFMUCS, Values; it cannot be run here): a System-level annotation of type
     org.openmodelica naming its fixed-step master, without which the import stops with
-    "[NewSystem] internal error" (its issues 1094, 1318); a Component type, if present, that is
-    the FMU type; no Annotations inside a Component (an import error there); parameter values
+    "[NewSystem] internal error" (its issues 1094, 1318); the Component type written out as
+    the FMU type (it skips a Component without one); no Annotations inside a Component (an import error there); parameter values
     only as ssv:Real, ssv:Integer, ssv:Boolean or ssv:String; plain identifiers as names (a
     hyphen is refused, its issue 751)."""
     from fmpy.ssp import ssd as fmpy_ssd
 
-    ns = {**fmpy_ssd.ns, **OMS_NS}
+    ns = {**fmpy_ssd.ns, "oms": make_ssp.NS_OMS}
     system = root.find("ssd:System", namespaces=ns)
     assert system[-1].tag == f"{{{ns['ssd']}}}Annotations", "the System's annotation comes last"
     annotation = system.find("ssd:Annotations/ssc:Annotation", namespaces=ns)
