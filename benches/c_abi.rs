@@ -26,8 +26,8 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant, SystemTime};
 
 use criterion::Criterion;
-use fmi2_export::testing::Log;
 use fmi_sys::fmi2::*;
+use fmu_export::testing::Log;
 use libloading::Library;
 use nalgebra::{Matrix4, Vector4};
 use oscillatable_pack_chassis::variables::{STATES, VARIABLES};
@@ -116,7 +116,7 @@ impl Api {
 static LOG: Log = Mutex::new(Vec::new());
 
 fn callbacks() -> fmi2CallbackFunctions {
-    fmi2_export::testing::callbacks(&LOG)
+    fmu_export::testing::callbacks(&LOG)
 }
 
 fn vr(name: &str) -> fmi2ValueReference {
@@ -148,7 +148,7 @@ impl Setup {
     fn new() -> Setup {
         Setup {
             name: CString::new("bench").unwrap(),
-            guid: CString::new(oscillatable_pack_chassis::fmi2::description::guid::<ExportedModel>()).unwrap(),
+            guid: CString::new(fmu_export::fmi2::description::guid::<ExportedModel>()).unwrap(),
             resources: CString::new("file:///tmp").unwrap(),
             callbacks: callbacks(),
         }

@@ -3,8 +3,6 @@
 //! model is pushed beyond what it can claim.
 #![forbid(unsafe_code)]
 
-use crate::fmi2::fields::finite;
-use crate::fmi2::{ByteReader, DefaultExperiment, FmuError, FmuModel, FmuResult, Notice, Table, Unit, Value};
 use crate::model::linear::{PSIB, R, RB, VY};
 use crate::model::nonlinear::dynamics::{NonlinearModel, GRAVITY};
 use crate::model::nonlinear::integrator::{is_possible_history, FRESH_HISTORY};
@@ -14,6 +12,8 @@ use crate::model::nonlinear::{
 };
 use crate::model::{Chassis, Gradient, Inputs, ModelError, Params};
 use crate::variables::{Quantity, DYNAMICS_LINEAR, DYNAMICS_NONLINEAR, TABLE, UNITS};
+use fmu_export::fields::finite;
+use fmu_export::{ByteReader, DefaultExperiment, FmuError, FmuModel, FmuResult, Notice, Table, Unit, Value};
 
 /// How long a value must stay back within its limit before an excursion counts as over [s of
 /// simulated time]: a value chattering around the limit is one excursion, not one per step.

@@ -6,12 +6,12 @@
 mod common;
 
 use common::*;
-use fmi2_export::testing::fmi3::{Fmu3, Kind, ERROR, OK};
+use fmu_export::testing::fmi3::{Fmu3, Kind, ERROR, OK};
 use oscillatable_pack_chassis::exports3::FUNCTIONS3;
 use oscillatable_pack_chassis::ExportedModel;
 
 fn token() -> String {
-    fmi2_export::description::guid::<ExportedModel>().to_owned()
+    fmu_export::fmi2::description::guid::<ExportedModel>().to_owned()
 }
 
 fn cs(name: &str) -> Fmu3 {
@@ -174,7 +174,7 @@ fn instantiation_refuses_what_this_fmu_cannot_be_with_a_log_line() {
     let log = refused(Fmu3::new(&FUNCTIONS3, &token(), "", Kind::ModelExchange));
     assert!(log.iter().any(|l| l.message.contains("non-empty")), "{log:?}");
     // Scheduled Execution: NULL and the reason.
-    let lines = Box::new(fmi2_export::testing::Log::default());
+    let lines = Box::new(fmu_export::testing::Log::default());
     let c = unsafe {
         (FUNCTIONS3.instantiate_scheduled_execution.unwrap())(
             c"se".as_ptr(),
@@ -183,7 +183,7 @@ fn instantiation_refuses_what_this_fmu_cannot_be_with_a_log_line() {
             false,
             true,
             &*lines as *const _ as *mut _,
-            Some(fmi2_export::testing::fmi3::record),
+            Some(fmu_export::testing::fmi3::record),
             None,
             None,
             None,
@@ -389,7 +389,7 @@ fn strings_and_booleans_read_back() {
 #[cfg(feature = "panic-hook")]
 #[test]
 fn a_panic_in_the_model_is_fatal_for_its_instance_only() {
-    use fmi2_export::testing::fmi3::FATAL;
+    use fmu_export::testing::fmi3::FATAL;
     let default = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
         let text = info.payload().downcast_ref::<&str>().copied().unwrap_or("");
@@ -546,7 +546,7 @@ fn after_a_discarded_step_the_instance_stays_in_step_mode_where_the_step_began()
     let before = f.get_f64s(&outputs()).1;
     // 10^5 s in one step is more internal steps than the integrator allows: fmi3Discard.
     let (s, last) = f.step(0.1, 1e5);
-    assert_eq!(s, fmi2_export::testing::fmi3::DISCARD, "{:?}", errors(&f));
+    assert_eq!(s, fmu_export::testing::fmi3::DISCARD, "{:?}", errors(&f));
     assert_eq!(last, 0.1, "lastSuccessfulTime: where the discarded step began");
     assert_eq!(f.get_f64s(&outputs()).1, before, "the FMU is in the same state as before the call");
     // FMI 3.0: the importer may try again with other arguments: inputs and a smaller step.

@@ -1,7 +1,7 @@
 //! Forged serialized FMU states of the chassis: genuine states of both modes with one field
 //! of the model's part, a mode field, a parameter or an input changed and the checksum
 //! recomputed. Each must be refused with fmi2Error and its reason logged, the instance left as
-//! it was (`fmi2_export::testing::forge::assert_refused`), exactly where fmi2SetReal,
+//! it was (`fmu_export::testing::forge::assert_refused`), exactly where fmi2SetReal,
 //! fmi2SetInteger, fmi2ExitInitializationMode or the model's own workings would never have
 //! let the value in; a value they would let in is accepted (the controls). The boundary's own
 //! fields are forged for every FMU by `boundary_forged_states_are_refused` (tests/boundary.rs).
@@ -14,9 +14,9 @@
 //! [1e-4, 1]: an accepted step has a norm of at most 1, remembered as at least 1e-4), then its
 //! relative tolerance (f64; fmi2SetupExperiment leaves 1e-9 or the master's, positive and
 //! clamped to at most 1e-2).
-use fmi2_export::testing::boundary::{Fmu, Subject, OK};
-use fmi2_export::testing::forge::{assert_accepted, assert_refused, forge, reseal, Layout};
-use fmi2_export::Value;
+use fmu_export::testing::boundary::{Fmu, Subject, OK};
+use fmu_export::testing::forge::{assert_accepted, assert_refused, forge, reseal, Layout};
+use fmu_export::Value;
 use oscillatable_pack_chassis::exports::FUNCTIONS;
 use oscillatable_pack_chassis::ExportedModel;
 

@@ -2,7 +2,7 @@
 //! arbitrary order with arbitrary arguments, on three instance slots (two instantiated at the
 //! start, the third empty so that calls on it pass a NULL instance), and checks every
 //! returned status against a second implementation of the FMI 2.0 co-simulation state machine
-//! written here from the standard (section 4.2.4), not from `fmi2-export/src/instance.rs`.
+//! written here from the standard (section 4.2.4), not from `fmu-export/src/instance.rs`.
 //!
 //! Properties checked after every call:
 //! - nothing panics across the boundary and nothing aborts (the test process survives);
@@ -34,8 +34,8 @@ use std::sync::Mutex;
 
 use common::{callbacks, guid, LogLine, DISCARD, ERROR, FATAL, OK};
 use fmi_sys::fmi2::*;
+use fmu_export::{Causality, Type, Variability};
 use oscillatable_pack_chassis::exports::*;
-use oscillatable_pack_chassis::fmi2::{Causality, Type, Variability};
 use oscillatable_pack_chassis::variables::VARIABLES;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
@@ -65,17 +65,17 @@ fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
 
 // ------------------------------------------------------------------------------------------
 // The oracle: FMI 2.0 co-simulation state machine (section 4.2.4), from the layer's testing
-// rules (fmi2_export::testing::rules, shared with the libFuzzer driver and the boundary
+// rules (fmu_export::testing::rules, shared with the libFuzzer driver and the boundary
 // tests). doStep never returns fmi2Pending, so stepInProgress and stepCanceled are never
 // entered; fmi2Discard (a nonlinear step the embedded integrator cannot take) leads to
 // stepFailed.
 // ------------------------------------------------------------------------------------------
 
-use fmi2_export::testing::rules::{Call as Api, State as St};
+use fmu_export::testing::rules::{Call as Api, State as St};
 
 /// The "x" marks of the standard's table for a Co-Simulation slave.
 fn allowed(api: Api, s: St) -> bool {
-    fmi2_export::testing::rules::allowed(fmi2_export::Interface::CoSimulation, api, s)
+    fmu_export::testing::rules::allowed(fmu_export::Interface::CoSimulation, api, s)
 }
 
 /// A set of statuses, one bit per fmi2Status value.
@@ -724,7 +724,7 @@ fn op() -> impl Strategy<Value = Op> {
 }
 
 // ------------------------------------------------------------------------------------------
-// The serialized-state layout as fmi2-export/src/snapshot.rs documents it (format 3), decoded
+// The serialized-state layout as fmu-export/src/snapshot.rs documents it (format 3), decoded
 // independently, so the oracle knows whether bytes (forged ones included) describe a valid state.
 // ------------------------------------------------------------------------------------------
 

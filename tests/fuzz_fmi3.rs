@@ -1,8 +1,8 @@
 //! Call-sequence fuzzing of the FMI 3.0 C ABI, Co-Simulation and Model Exchange instances
 //! alike: proptest drives arbitrary sequences of 3.0 calls (through the function table an
 //! importer has, `exports3::FUNCTIONS3`), with good and bad arguments, in any order, and
-//! checks every status against the FMI 3.0 state machines as `fmi2_export::testing::rules3`
-//! writes them from the standard (not from `fmi2-export/src/fmi3/phase.rs`).
+//! checks every status against the FMI 3.0 state machines as `fmu_export::testing::rules3`
+//! writes them from the standard (not from `fmu-export/src/fmi3/phase.rs`).
 //!
 //! Checked after every call: nothing panics or aborts, no fmi3Fatal (no panic hook here); a
 //! call the standard does not allow in the instance's state returns fmi3Error; an allowed
@@ -22,10 +22,10 @@
 mod common;
 
 use common::{described_vr, vr, LogLine, DERIVATIVES, NX, STATES};
-use fmi2_export::testing::fmi3::{Fmu3, Kind, DISCARD, ERROR, FATAL, OK, WARNING};
-use fmi2_export::testing::rules3::{self, Call, Settable, State as St};
-use fmi2_export::Interface;
 use fmi_sys::fmi3::*;
+use fmu_export::testing::fmi3::{Fmu3, Kind, DISCARD, ERROR, FATAL, OK, WARNING};
+use fmu_export::testing::rules3::{self, Call, Settable, State as St};
+use fmu_export::Interface;
 use oscillatable_pack_chassis::exports3::FUNCTIONS3;
 use oscillatable_pack_chassis::ExportedModel;
 use proptest::prelude::*;
@@ -334,7 +334,7 @@ struct Outcome {
 
 impl Run<'_> {
     fn new(interface: Interface, vrs: &Vrs) -> Run<'_> {
-        let token = fmi2_export::description::guid::<ExportedModel>();
+        let token = fmu_export::fmi2::description::guid::<ExportedModel>();
         let kind = match interface {
             Interface::CoSimulation => Kind::CoSimulation,
             Interface::ModelExchange => Kind::ModelExchange,
@@ -770,7 +770,7 @@ impl Run<'_> {
             format!("{}: no log line of that status", context())
         })?;
         ensure(lines.iter().all(|l| l.status <= status), || format!("{}: a log line above the status", context()))?;
-        let declared = |c: &str| fmi2_export::logger::CATEGORIES.iter().any(|k| k.name == c);
+        let declared = |c: &str| fmu_export::core::logger::CATEGORIES.iter().any(|k| k.name == c);
         ensure(lines.iter().all(|l| declared(&l.category)), || format!("{}: an undeclared category", context()))?;
         ensure(self.bystander.lines().is_empty(), || format!("{}: a line reached another instance", context()))?;
         if passed {

@@ -1,7 +1,7 @@
 //! Call-sequence fuzzing of the Model Exchange interface: proptest drives arbitrary sequences
 //! of the functions a Modelica tool's solver calls, with good and bad arguments, and checks
 //! every status against a second implementation of the FMI 2.0 Model Exchange state machine
-//! (section 3.2.3) written here from the standard, not from `fmi2-export/src/instance.rs`.
+//! (section 3.2.3) written here from the standard, not from `fmu-export/src/instance.rs`.
 //!
 //! Checked after every call: nothing panics or aborts; the status is the oracle's (fmi2OK for
 //! a well-formed call in a state that allows it, fmi2Error otherwise, and the instance is in
@@ -20,7 +20,7 @@ use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 
 /// The states of section 3.2.3 (a sequence without the panic hook reaches all but Fatal).
-use fmi2_export::testing::rules::{self, Call, Settable, State as St};
+use fmu_export::testing::rules::{self, Call, Settable, State as St};
 use St::*;
 
 #[derive(Debug, Clone)]
@@ -142,7 +142,7 @@ fn vr(name: &str) -> u32 {
 /// One step of the oracle: whether `op` is allowed in `st` (section 3.2.3's table, from the
 /// layer's testing rules).
 fn allowed(op: &Op, st: St) -> bool {
-    let me = fmi2_export::Interface::ModelExchange;
+    let me = fmu_export::Interface::ModelExchange;
     let call = match op {
         Op::Setup => Call::SetupExperiment,
         Op::EnterInit => Call::EnterInitializationMode,

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use common::*;
-use oscillatable_pack_chassis::fmi2::{Causality, Type};
+use fmu_export::{Causality, Type};
 use oscillatable_pack_chassis::variables::VARIABLES;
 
 fn committed(path: &str) -> String {
@@ -25,9 +25,7 @@ fn committed_c_header_is_the_generated_one() {
 
 #[test]
 fn readme_variable_table_is_the_generated_one() {
-    let table = oscillatable_pack_chassis::fmi2::documentation::variables_markdown::<
-        oscillatable_pack_chassis::ExportedModel,
-    >();
+    let table = fmu_export::documentation::variables_markdown::<oscillatable_pack_chassis::ExportedModel>();
     assert!(
         committed("README.md").contains(&table),
         "README.md's variable table is out of date: run `cargo xtask fmu`"

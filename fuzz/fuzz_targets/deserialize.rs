@@ -13,11 +13,11 @@
 
 use std::ptr;
 
-use fmi2_export::testing::{callbacks, Log};
+use fmu_export::testing::{callbacks, Log};
 use fmi_sys::fmi2::*;
 use libfuzzer_sys::fuzz_target;
 use oscillatable_pack_chassis::exports::*;
-use oscillatable_pack_chassis::fmi2::FmuModel;
+use fmu_export::FmuModel;
 use oscillatable_pack_chassis::ExportedModel;
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
@@ -38,7 +38,7 @@ impl Instance {
     fn new(kind: fmi2Type) -> Instance {
         let log = Box::new(Log::default());
         let cb = callbacks(&*log);
-        let guid = std::ffi::CString::new(fmi2_export::description::guid::<ExportedModel>()).unwrap();
+        let guid = std::ffi::CString::new(fmu_export::fmi2::description::guid::<ExportedModel>()).unwrap();
         // SAFETY: valid strings and callbacks; the log outlives the instance.
         let c = unsafe { fmi2Instantiate(c"fuzz".as_ptr(), kind, guid.as_ptr(), c"file:///tmp".as_ptr(), &cb, 0, 1) };
         assert!(!c.is_null());

@@ -12,7 +12,7 @@
 //! has no panic hook) or not a status at all, every fmi2Error of an instance with a logger is
 //! explained by an error line naming the instance, and every Real handed out with fmi2OK or
 //! fmi2Warning is finite; and, from the state machines of the standard as the layer's testing
-//! rules give them (`fmi2_export::testing::rules`, the proptest fuzzer's oracle too), that a
+//! rules give them (`fmu_export::testing::rules`, the proptest fuzzer's oracle too), that a
 //! call the standard does not allow in the instance's state returns fmi2Error. The driver
 //! follows each instance's state through the statuses; after fmi2SetFMUstate it no longer
 //! knows it (the snapshot's state) until fmi2Reset or a new instance.
@@ -25,10 +25,10 @@ use crate::args::{
     name_choice, null_or, state_op, states_arg, time_arg, vector_arg, Budget, Count, StateArg, StateCalls, StateNames,
     StateOp, StatePtr, States, Time, Vr, F,
 };
-use fmi2_export::functions::Functions;
-use fmi2_export::testing::rules::{self, Call, State};
-use fmi2_export::testing::{callbacks, Log};
-use fmi2_export::{FmuModel, Interface};
+use fmu_export::fmi2::functions::Functions;
+use fmu_export::testing::rules::{self, Call, State};
+use fmu_export::testing::{callbacks, Log};
+use fmu_export::{FmuModel, Interface};
 use fmi_sys::fmi2::*;
 use libfuzzer_sys::arbitrary::{self, Arbitrary};
 
@@ -53,7 +53,7 @@ impl Fmu {
         let table = M::table();
         Fmu {
             f,
-            guid: CString::new(fmi2_export::description::guid::<M>()).unwrap(),
+            guid: CString::new(fmu_export::fmi2::description::guid::<M>()).unwrap(),
             vrs: table.variables.iter().map(|v| v.vr).collect(),
             input: input.map(|name| table.variables.iter().find(|v| v.name == name).expect("the input").vr),
             states: table.states.len(),

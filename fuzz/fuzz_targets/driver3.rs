@@ -12,7 +12,7 @@
 //! status above the call's, and lines reach only the calling instance's environment (the 3.0
 //! logger has no instance name); every Float64 handed out with fmi3OK or fmi3Warning is
 //! finite; an instance is made only from arguments the FMU can honour; and, from the FMI 3.0
-//! state machines as `fmi2_export::testing::rules3` gives them (the proptest fuzzer's oracle
+//! state machines as `fmu_export::testing::rules3` gives them (the proptest fuzzer's oracle
 //! too), a call the standard does not allow in the instance's state returns fmi3Error. The
 //! driver follows each instance's state through the statuses; after fmi3SetFMUState it no
 //! longer knows it (the snapshot's state) until fmi3Reset or a new instance.
@@ -25,10 +25,10 @@ use crate::args::{
     name_choice, null_or, state_op, states_arg, time_arg, vector_arg, Budget, Count, StateArg, StateCalls, StateNames,
     StateOp, StatePtr, States, Time, Vr, F,
 };
-use fmi2_export::fmi3::functions::Functions3;
-use fmi2_export::testing::fmi3::{record, record_intermediate_update, Env3};
-use fmi2_export::testing::rules3::{self, Call, State};
-use fmi2_export::{FmuModel, Interface};
+use fmu_export::fmi3::functions::Functions3;
+use fmu_export::testing::fmi3::{record, record_intermediate_update, Env3};
+use fmu_export::testing::rules3::{self, Call, State};
+use fmu_export::{FmuModel, Interface};
 use fmi_sys::fmi3::*;
 use libfuzzer_sys::arbitrary::{self, Arbitrary};
 
@@ -53,12 +53,12 @@ impl Fmu3 {
         let table = M::table();
         let mut vrs: Vec<u32> = table.variables.iter().map(|v| v.vr).collect();
         // The 3.0 description's own Float64s: time and the event indicators.
-        let time_vr = fmi2_export::fmi3::description::time_vr::<M>();
+        let time_vr = fmu_export::fmi3::description::time_vr::<M>();
         vrs.push(time_vr);
-        vrs.extend(fmi2_export::fmi3::description::event_indicator_vrs::<M>());
+        vrs.extend(fmu_export::fmi3::description::event_indicator_vrs::<M>());
         Fmu3 {
             f,
-            token: CString::new(fmi2_export::description::guid::<M>()).unwrap(),
+            token: CString::new(fmu_export::fmi2::description::guid::<M>()).unwrap(),
             vrs,
             time_vr,
             input: input.map(|name| table.variables.iter().find(|v| v.name == name).expect("the input").vr),

@@ -6,7 +6,7 @@
 //!     cargo +nightly run --release --bin make_seeds -- seeds/deserialize
 use std::ptr;
 
-use fmi2_export::testing::{callbacks, Log};
+use fmu_export::testing::{callbacks, Log};
 use fmi_sys::fmi2::*;
 use oscillatable_pack_chassis::exports::*;
 use oscillatable_pack_chassis::variables::VARIABLES;
@@ -23,7 +23,7 @@ fn vr(name: &str) -> u32 {
 fn life_cycle(kind: fmi2Type, dynamics: i32) -> Vec<(String, Vec<u8>)> {
     let log = Box::new(Log::default());
     let cb = callbacks(&*log);
-    let guid = std::ffi::CString::new(fmi2_export::description::guid::<ExportedModel>()).unwrap();
+    let guid = std::ffi::CString::new(fmu_export::fmi2::description::guid::<ExportedModel>()).unwrap();
     let mut out = Vec::new();
     // SAFETY: the calls of a master, with valid arguments.
     unsafe {

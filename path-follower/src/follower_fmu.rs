@@ -7,10 +7,10 @@ use std::sync::{Arc, Mutex};
 
 use crate::course::{Standard, Track};
 use crate::driver::{self, Gains, Params, Pose};
-use crate::fmi2::{fields, ByteReader, DefaultExperiment, FmuError, FmuModel, FmuResult, Notice, Table, Unit, Value};
 use crate::line::{reference_line, LINE_MARGIN_DEFAULT};
 use crate::path::{self, Path};
 use crate::variables::{Quantity, COURSE_FILE, COURSE_ISO3888_1, COURSE_ISO3888_2, TABLE, UNITS};
+use fmu_export::{fields, ByteReader, DefaultExperiment, FmuError, FmuModel, FmuResult, Notice, Table, Unit, Value};
 
 /// coneClearance on a course without cones (a path file): farther than any car is long, so a
 /// "no cone touched" test (clearance > 0) passes and a plot's axis shows it is not a distance.

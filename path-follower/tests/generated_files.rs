@@ -26,7 +26,7 @@ fn readme_variable_table_is_the_generated_one() {
     let (start, end) =
         (readme.find(begin).expect("begin marker"), readme.find("<!-- variables:end -->").expect("end marker"));
     assert!(
-        readme[start + begin.len()..end] == fmi2_export::documentation::variables_markdown::<path_follower::ExportedModel>(),
+        readme[start + begin.len()..end] == fmu_export::documentation::variables_markdown::<path_follower::ExportedModel>(),
         "path-follower/README.md's variable table is out of date: paste `cargo run -p path-follower --bin path-follower-files -- variables-markdown` between its markers"
     );
 }

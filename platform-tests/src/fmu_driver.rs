@@ -14,8 +14,8 @@
 
 use std::ffi::CString;
 
-use fmi2_export::testing::{callbacks, Log};
 use fmi_sys::fmi2::*;
+use fmu_export::testing::{callbacks, Log};
 use libloading::Library;
 use serde::Deserialize;
 

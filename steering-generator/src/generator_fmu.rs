@@ -2,9 +2,9 @@
 //! to the signal, their checks, and the time at which `delta` is read.
 #![forbid(unsafe_code)]
 
-use crate::fmi2::{fields, ByteReader, DefaultExperiment, FmuModel, FmuResult, Notice, Table, Unit, Value};
 use crate::signal::Signal;
 use crate::variables::{Quantity, TABLE, UNITS};
+use fmu_export::{fields, ByteReader, DefaultExperiment, FmuModel, FmuResult, Notice, Table, Unit, Value};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct GeneratorFmu {

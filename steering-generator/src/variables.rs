@@ -5,7 +5,7 @@
 
 use std::f64::consts::PI;
 
-use crate::fmi2::{Causality, Table, Type, Unit, Variability, Variable};
+use fmu_export::{Causality, Table, Type, Unit, Variability, Variable};
 
 /// What a variable is on the model side.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,8 +1,8 @@
 //! The steering generator through the FMI 3.0 C API (`exports3::FUNCTIONS3`): Co-Simulation
 //! only, the same signal as the 2.0 API bit for bit, and the signal its formula gives.
 
-use fmi2_export::testing::boundary::{Fmu, Subject, OK as OK2};
-use fmi2_export::testing::fmi3::{Fmu3, Kind, ERROR, OK};
+use fmu_export::testing::boundary::{Fmu, Subject, OK as OK2};
+use fmu_export::testing::fmi3::{Fmu3, Kind, ERROR, OK};
 use steering_generator::exports::FUNCTIONS;
 use steering_generator::exports3::FUNCTIONS3;
 use steering_generator::ExportedModel;
@@ -14,7 +14,7 @@ const SINE_AMPLITUDE: u32 = 105;
 const SINE_FREQUENCY: u32 = 106;
 
 fn token() -> &'static str {
-    fmi2_export::description::guid::<ExportedModel>()
+    fmu_export::fmi2::description::guid::<ExportedModel>()
 }
 
 #[test]

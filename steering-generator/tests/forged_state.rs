@@ -3,8 +3,8 @@
 //! whose two times differ, or whose parameters fmi2ExitInitializationMode would refuse in a
 //! running simulation, is refused and the instance kept as it was. The boundary's fields are
 //! forged by `boundary_forged_states_are_refused` (tests/boundary.rs).
-use fmi2_export::testing::boundary::{Fmu, Subject, OK};
-use fmi2_export::testing::forge::{assert_accepted, assert_refused, forge, Layout};
+use fmu_export::testing::boundary::{Fmu, Subject, OK};
+use fmu_export::testing::forge::{assert_accepted, assert_refused, forge, Layout};
 use steering_generator::exports::FUNCTIONS;
 use steering_generator::ExportedModel;
 

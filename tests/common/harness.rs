@@ -12,8 +12,8 @@ use std::ffi::CString;
 use std::ptr;
 use std::sync::Mutex;
 
-pub use fmi2_export::testing::{callbacks, LogLine};
 use fmi_sys::fmi2::*;
+pub use fmu_export::testing::{callbacks, LogLine};
 pub use oscillatable_pack_chassis::exports::*;
 use oscillatable_pack_chassis::variables::VARIABLES;
 use oscillatable_pack_chassis::ExportedModel;
@@ -50,7 +50,7 @@ pub const NX: usize = 10;
 
 /// Every Real output of the FMU, by name, in table order: what "every output" means in a test.
 pub fn real_outputs() -> Vec<&'static str> {
-    use oscillatable_pack_chassis::fmi2::{Carrier, Causality};
+    use fmu_export::{Carrier, Causality};
     VARIABLES
         .iter()
         .filter(|v| v.causality == Causality::Output && v.ty.carrier() == Carrier::Real)
@@ -64,7 +64,7 @@ pub fn vr(name: &str) -> fmi2ValueReference {
 }
 
 pub fn guid() -> CString {
-    CString::new(fmi2_export::description::guid::<ExportedModel>()).unwrap()
+    CString::new(fmu_export::fmi2::description::guid::<ExportedModel>()).unwrap()
 }
 
 /// One instance, freed on drop. Its log outlives nothing: it is boxed and owned here.

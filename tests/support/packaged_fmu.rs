@@ -88,12 +88,12 @@ fn assert_exports_exactly(so: &[u8], functions: &[&str]) {
 /// description is the one `M` generates, and fmus/fmi3/<identifier>.fmu holds that description
 /// and a binary exporting exactly the 75 fmi3 functions.
 #[allow(dead_code)] // platform_binaries.rs includes this file too
-pub fn assert_fmi3_files_are_current<M: fmi2_export::FmuModel>(
+pub fn assert_fmi3_files_are_current<M: fmu_export::FmuModel>(
     crate_dir: &std::path::Path,
     root: &std::path::Path,
     identifier: &str,
 ) {
-    let generated = fmi2_export::fmi3::description::model_description::<M>();
+    let generated = fmu_export::fmi3::description::model_description::<M>();
     let committed = crate_dir.join("modelDescription/fmi3/modelDescription.xml");
     assert!(
         std::fs::read_to_string(&committed).unwrap_or_default() == generated,

@@ -34,5 +34,5 @@ fn main() -> ExitCode {
             }
         };
     }
-    fmi2_export::files::main::<path_follower::ExportedModel>()
+    fmu_export::files::main::<path_follower::ExportedModel>()
 }

@@ -1,5 +1,5 @@
 //! Prints a file generated from the variable table, for `cargo xtask fmu` (which runs
 //! `<package>-files` of every FMU package).
 fn main() -> std::process::ExitCode {
-    fmi2_export::files::main::<steering_generator::ExportedModel>()
+    fmu_export::files::main::<steering_generator::ExportedModel>()
 }
