@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use crate::core::error::{FmuError, FmuResult, Severity};
 use crate::core::logger::{escape_percent, Category, LogFilter};
 use crate::core::model::{FmuModel, Interface, Notice};
-use crate::core::phase::{ApiFunction, Phase};
+use crate::core::phase::{Call, Phase, Version};
 use crate::core::snapshot::Snapshot;
 use crate::core::table::{check_range, Carrier, Causality, Value, Variability, Variable, Wire};
 use crate::core::time::time_tolerance;
@@ -159,27 +159,27 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
         self.interface
     }
 
-    /// Checks the state machine before `func` runs.
-    pub fn check_allowed<F: ApiFunction>(&self, func: F) -> FmuResult {
-        if let Some(why) = func.interface_mismatch(self.interface) {
+    /// Checks the state machine before `call` runs.
+    pub fn check_allowed<V: Version>(&self, call: Call) -> FmuResult {
+        if let Some(why) = V::interface_mismatch(call, self.interface) {
             Err(why.into())
-        } else if func.allowed_in(self.phase) {
+        } else if V::allowed_in(call, self.phase) {
             Ok(())
         } else {
-            Err(format!("{} is not allowed in state {}", func.name(), F::phase_name(self.phase)).into())
+            Err(format!("{} is not allowed in state {}", V::name(call), V::phase_name(self.phase)).into())
         }
     }
 
     /// Reports a call that did not fully succeed, and moves to the phase its severity
     /// demands: the one place where a severity becomes a log line and a phase.
-    pub fn report<F: ApiFunction>(&mut self, func: F, problem: &FmuError) {
+    pub fn report<V: Version>(&mut self, call: Call, problem: &FmuError) {
         let (status, category) = match problem.severity {
             Severity::Warning => (LogStatus::Warning, Category::StatusWarning),
             Severity::Discard => (LogStatus::Discard, Category::StatusDiscard),
             Severity::Error => (LogStatus::Error, Category::StatusError),
             Severity::Fatal => (LogStatus::Fatal, Category::StatusFatal),
         };
-        self.log(status, category, &format!("{}: {}", func.name(), problem.message));
+        self.log(status, category, &format!("{}: {}", V::name(call), problem.message));
         match problem.severity {
             Severity::Warning | Severity::Discard => {}
             Severity::Error if self.phase != Phase::Fatal => self.phase = Phase::Error,
@@ -189,8 +189,8 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
     }
 
     /// Records a panic caught at the boundary: the instance can only be freed.
-    pub fn fail_fatally<F: ApiFunction>(&mut self, func: F, reason: &str) {
-        self.report(func, &FmuError::fatal(format!("internal error: {reason}")));
+    pub fn fail_fatally<V: Version>(&mut self, call: Call, reason: &str) {
+        self.report::<V>(call, &FmuError::fatal(format!("internal error: {reason}")));
     }
 
     pub fn trace(&self, what: impl FnOnce() -> String) {

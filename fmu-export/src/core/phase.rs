@@ -21,22 +21,75 @@ impl Rule {
     }
 }
 
-/// A function of one FMI version's C API as the instance checks it; the version gives its
-/// rule, the rest follows from it.
-pub trait ApiFunction: Copy {
-    fn rule(self) -> Rule;
+/// The functions of either version's C API that need an instance, by what they do. A
+/// version's table ([`Version::RULES`]) says which of them it has, under which name, and in
+/// which phases; the same call under two names (fmi2NewDiscreteStates,
+/// fmi3UpdateDiscreteStates) is one `Call`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Call {
+    SetDebugLogging,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    FreeInstance,
+    GetValues,
+    SetValues,
+    GetFmuState,
+    SetFmuState,
+    FreeFmuState,
+    SerializeFmuState,
+    DeserializeFmuState,
+    GetDirectionalDerivative,
+    GetAdjointDerivative,
+    SetInputDerivatives,
+    GetOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+    EnterEventMode,
+    UpdateDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetDerivatives,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetNominals,
+    GetNumberOfEventIndicators,
+    GetNumberOfContinuousStates,
+    EnterStepMode,
+    /// A function the FMU has but refuses, by its name: a type it has no variables of, or a
+    /// capability whose flag is false in modelDescription.xml. Allowed wherever the
+    /// instance lives, so that the refusal says why.
+    Refused(&'static str),
+}
 
-    fn name(self) -> &'static str {
-        self.rule().name
+/// An FMI version's call rules, which the instance checks before each call.
+pub trait Version: 'static {
+    /// One row per function of this version that needs an instance.
+    const RULES: &'static [(Call, Rule)];
+
+    fn rule(call: Call) -> Rule {
+        match call {
+            Call::Refused(name) => Rule::new(name, LIVE, Only::Both),
+            call => rule_of(Self::RULES, call),
+        }
     }
 
-    fn allowed_in(self, phase: Phase) -> bool {
-        self.rule().phases & phase.bit() != 0
+    fn name(call: Call) -> &'static str {
+        Self::rule(call).name
     }
 
-    /// Why this function cannot be called on an instance of `interface`, if it cannot.
-    fn interface_mismatch(self, interface: Interface) -> Option<String> {
-        self.rule().only.mismatch(self.name(), interface)
+    fn allowed_in(call: Call, phase: Phase) -> bool {
+        Self::rule(call).phases & phase.bit() != 0
+    }
+
+    /// Why `call` cannot be made on an instance of `interface`, if it cannot.
+    fn interface_mismatch(call: Call, interface: Interface) -> Option<String> {
+        Self::rule(call).only.mismatch(Self::name(call), interface)
     }
 
     /// The phase as this version's standard names it.
@@ -45,14 +98,15 @@ pub trait ApiFunction: Copy {
     }
 }
 
-/// The rule of `func` in a version's table, which holds one row per function.
-pub fn rule_of<F: PartialEq + std::fmt::Debug>(table: &[(F, Rule)], func: F) -> Rule {
-    table.iter().find(|(f, _)| *f == func).map(|(_, r)| *r).unwrap_or_else(|| panic!("{func:?} has no row"))
+/// The rule of `call` in a version's table. A front end only makes the calls of its own
+/// version, so a missing row is a bug of the layer.
+fn rule_of(table: &[(Call, Rule)], call: Call) -> Rule {
+    table.iter().find(|(c, _)| *c == call).map(|(_, r)| *r).unwrap_or_else(|| panic!("{call:?} has no row"))
 }
 
-/// Whether every function of a version's table has exactly one row (its test asks).
-pub fn one_row_each<F: PartialEq>(table: &[(F, Rule)]) -> bool {
-    table.iter().all(|(f, _)| table.iter().filter(|(g, _)| g == f).count() == 1)
+/// Whether every call of a version's table has exactly one row (its test asks).
+pub fn one_row_each(table: &[(Call, Rule)]) -> bool {
+    table.iter().all(|(c, _)| table.iter().filter(|(d, _)| d == c).count() == 1)
 }
 
 /// Where the instance is in the FMI 2.0 state machine of its interface. The discriminants
@@ -134,6 +188,18 @@ impl Only {
         Some(format!("{name} is a {belongs} function; this instance was instantiated for {instance}"))
     }
 }
+
+/// Every phase but Fatal, where only freeing the instance remains.
+pub const LIVE: u16 = phases(&[
+    Phase::Instantiated,
+    Phase::InitializationMode,
+    Phase::StepComplete,
+    Phase::StepFailed,
+    Phase::EventMode,
+    Phase::ContinuousTimeMode,
+    Phase::Terminated,
+    Phase::Error,
+]);
 
 /// The bit mask of a list of phases, for the tables of both versions.
 pub const fn phases(list: &[Phase]) -> u16 {

@@ -31,6 +31,7 @@ macro_rules! export_fmu {
             use $crate::fmi_sys::fmi2::*;
 
             type M = $model;
+            type V = $crate::fmi2::phase::Fmi2;
 
             // cbindgen:begin
             /// # Safety
@@ -57,7 +58,7 @@ macro_rules! export_fmu {
                 categories: *const fmi2String,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::set_debug_logging::<M>(c, loggingOn, nCategories, categories) }
+                unsafe { $crate::ffi::set_debug_logging::<M, V>(c, loggingOn != 0, nCategories, categories) }
             }
 
             /// # Safety
@@ -91,7 +92,7 @@ macro_rules! export_fmu {
             #[cfg_attr(not(feature = "fmi3"), no_mangle)]
             pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::free_instance::<M>(c) }
+                unsafe { $crate::ffi::free_instance::<M, V>(c) }
             }
 
             /// # Safety
@@ -123,7 +124,7 @@ macro_rules! export_fmu {
             #[cfg_attr(not(feature = "fmi3"), no_mangle)]
             pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::simple::<M>(c, $crate::fmi2::phase::Func::EnterInitializationMode) }
+                unsafe { $crate::ffi::simple::<M, V>(c, $crate::core::phase::Call::EnterInitializationMode) }
             }
 
             /// # Safety
@@ -131,7 +132,7 @@ macro_rules! export_fmu {
             #[cfg_attr(not(feature = "fmi3"), no_mangle)]
             pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::simple::<M>(c, $crate::fmi2::phase::Func::ExitInitializationMode) }
+                unsafe { $crate::ffi::simple::<M, V>(c, $crate::core::phase::Call::ExitInitializationMode) }
             }
 
             /// # Safety
@@ -139,7 +140,7 @@ macro_rules! export_fmu {
             #[cfg_attr(not(feature = "fmi3"), no_mangle)]
             pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::simple::<M>(c, $crate::fmi2::phase::Func::Terminate) }
+                unsafe { $crate::ffi::simple::<M, V>(c, $crate::core::phase::Call::Terminate) }
             }
 
             /// # Safety
@@ -147,7 +148,7 @@ macro_rules! export_fmu {
             #[cfg_attr(not(feature = "fmi3"), no_mangle)]
             pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::simple::<M>(c, $crate::fmi2::phase::Func::Reset) }
+                unsafe { $crate::ffi::simple::<M, V>(c, $crate::core::phase::Call::Reset) }
             }
 
             /// # Safety
@@ -160,7 +161,12 @@ macro_rules! export_fmu {
                 value: *mut fmi2Real,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::get_real::<M>(c, vr, nvr, value) }
+                unsafe {
+                    $crate::ffi::get::<M, V, fmi2Real>(c, $crate::Carrier::Real, vr, nvr, value, nvr, |v| match v {
+                        $crate::Value::Real(x) => Some(x),
+                        _ => None,
+                    })
+                }
             }
 
             /// # Safety
@@ -173,7 +179,13 @@ macro_rules! export_fmu {
                 value: *mut fmi2Integer,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::get_integer::<M>(c, vr, nvr, value) }
+                unsafe {
+                    $crate::ffi::get::<M, V, fmi2Integer>(c, $crate::Carrier::Integer, vr, nvr, value, nvr, |v| match v
+                    {
+                        $crate::Value::Integer(i) => Some(i),
+                        _ => None,
+                    })
+                }
             }
 
             /// # Safety
@@ -186,7 +198,13 @@ macro_rules! export_fmu {
                 value: *mut fmi2Boolean,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::get_boolean::<M>(c, vr, nvr, value) }
+                unsafe {
+                    $crate::ffi::get::<M, V, fmi2Boolean>(c, $crate::Carrier::Boolean, vr, nvr, value, nvr, |v| match v
+                    {
+                        $crate::Value::Boolean(b) => Some(b.into()),
+                        _ => None,
+                    })
+                }
             }
 
             /// # Safety
@@ -199,7 +217,7 @@ macro_rules! export_fmu {
                 value: *mut fmi2String,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::get_string::<M>(c, vr, nvr, value) }
+                unsafe { $crate::ffi::get_string::<M, V>(c, vr, nvr, value, nvr) }
             }
 
             /// # Safety
@@ -212,7 +230,11 @@ macro_rules! export_fmu {
                 value: *const fmi2Real,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::set_real::<M>(c, vr, nvr, value) }
+                unsafe {
+                    $crate::ffi::set::<M, V, fmi2Real>(c, $crate::Carrier::Real, vr, nvr, value, nvr, |x| {
+                        Ok($crate::Value::Real(x))
+                    })
+                }
             }
 
             /// # Safety
@@ -225,7 +247,11 @@ macro_rules! export_fmu {
                 value: *const fmi2Integer,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::set_integer::<M>(c, vr, nvr, value) }
+                unsafe {
+                    $crate::ffi::set::<M, V, fmi2Integer>(c, $crate::Carrier::Integer, vr, nvr, value, nvr, |i| {
+                        Ok($crate::Value::Integer(i))
+                    })
+                }
             }
 
             /// # Safety
@@ -238,7 +264,11 @@ macro_rules! export_fmu {
                 value: *const fmi2Boolean,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::set_boolean::<M>(c, vr, nvr, value) }
+                unsafe {
+                    $crate::ffi::set::<M, V, fmi2Boolean>(c, $crate::Carrier::Boolean, vr, nvr, value, nvr, |b| {
+                        Ok($crate::Value::Boolean(b != 0))
+                    })
+                }
             }
 
             /// # Safety
@@ -251,7 +281,7 @@ macro_rules! export_fmu {
                 value: *const fmi2String,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::set_string::<M>(c, vr, nvr, value) }
+                unsafe { $crate::ffi::set_string::<M, V>(c, $crate::Carrier::String, vr, nvr, value, nvr) }
             }
 
             /// # Safety
@@ -259,7 +289,7 @@ macro_rules! export_fmu {
             #[cfg_attr(not(feature = "fmi3"), no_mangle)]
             pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::get_fmu_state::<M>(c, FMUstate) }
+                unsafe { $crate::ffi::get_fmu_state::<M, V>(c, FMUstate) }
             }
 
             /// # Safety
@@ -267,7 +297,7 @@ macro_rules! export_fmu {
             #[cfg_attr(not(feature = "fmi3"), no_mangle)]
             pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::set_fmu_state::<M>(c, FMUstate) }
+                unsafe { $crate::ffi::set_fmu_state::<M, V>(c, FMUstate) }
             }
 
             /// # Safety
@@ -275,7 +305,7 @@ macro_rules! export_fmu {
             #[cfg_attr(not(feature = "fmi3"), no_mangle)]
             pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::free_fmu_state::<M>(c, FMUstate) }
+                unsafe { $crate::ffi::free_fmu_state::<M, V>(c, FMUstate) }
             }
 
             /// # Safety
@@ -287,7 +317,7 @@ macro_rules! export_fmu {
                 size: *mut usize,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::serialized_size::<M>(c, FMUstate, size) }
+                unsafe { $crate::ffi::serialized_size::<M, V>(c, FMUstate, size) }
             }
 
             /// # Safety
@@ -300,7 +330,7 @@ macro_rules! export_fmu {
                 size: usize,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::serialize::<M>(c, FMUstate, serializedState, size) }
+                unsafe { $crate::ffi::serialize::<M, V>(c, FMUstate, serializedState as *mut u8, size) }
             }
 
             /// # Safety
@@ -313,7 +343,7 @@ macro_rules! export_fmu {
                 FMUstate: *mut fmi2FMUstate,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::deserialize::<M>(c, serializedState, size, FMUstate) }
+                unsafe { $crate::ffi::deserialize::<M, V>(c, serializedState as *const u8, size, FMUstate) }
             }
 
             /// # Safety
@@ -330,14 +360,19 @@ macro_rules! export_fmu {
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe {
-                    $crate::fmi2::guard::get_directional_derivative::<M>(
+                    $crate::ffi::get_derivative::<M, V>(
                         c,
+                        $crate::ffi::Derivative::Directional,
                         vUnknown_ref,
-                        nUnknown,
                         vKnown_ref,
-                        nKnown,
                         dvKnown,
                         dvUnknown,
+                        $crate::ffi::DerivativeLengths {
+                            unknowns: nUnknown,
+                            knowns: nKnown,
+                            seed: nKnown,
+                            sensitivity: nUnknown,
+                        },
                     )
                 }
             }
@@ -347,7 +382,7 @@ macro_rules! export_fmu {
             #[cfg_attr(not(feature = "fmi3"), no_mangle)]
             pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::simple::<M>(c, $crate::fmi2::phase::Func::EnterEventMode) }
+                unsafe { $crate::ffi::simple::<M, V>(c, $crate::core::phase::Call::EnterEventMode) }
             }
 
             /// # Safety
@@ -366,7 +401,7 @@ macro_rules! export_fmu {
             #[cfg_attr(not(feature = "fmi3"), no_mangle)]
             pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::simple::<M>(c, $crate::fmi2::phase::Func::EnterContinuousTimeMode) }
+                unsafe { $crate::ffi::simple::<M, V>(c, $crate::core::phase::Call::EnterContinuousTimeMode) }
             }
 
             /// # Safety
@@ -379,7 +414,9 @@ macro_rules! export_fmu {
                 terminateSimulation: *mut fmi2Boolean,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::completed_integrator_step::<M>(c, enterEventMode, terminateSimulation) }
+                unsafe {
+                    $crate::ffi::completed_integrator_step::<M, V, fmi2Boolean>(c, enterEventMode, terminateSimulation)
+                }
             }
 
             /// # Safety
@@ -387,7 +424,7 @@ macro_rules! export_fmu {
             #[cfg_attr(not(feature = "fmi3"), no_mangle)]
             pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::set_time::<M>(c, time) }
+                unsafe { $crate::ffi::set_time::<M, V>(c, time) }
             }
 
             /// # Safety
@@ -399,7 +436,7 @@ macro_rules! export_fmu {
                 nx: usize,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::set_continuous_states::<M>(c, x, nx) }
+                unsafe { $crate::ffi::set_continuous_states::<M, V>(c, x, nx) }
             }
 
             /// # Safety
@@ -412,12 +449,7 @@ macro_rules! export_fmu {
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe {
-                    $crate::fmi2::guard::get_state_vector::<M>(
-                        c,
-                        $crate::ffi::StateVector::Derivatives,
-                        derivatives,
-                        nx,
-                    )
+                    $crate::ffi::get_state_vector::<M, V>(c, $crate::ffi::StateVector::Derivatives, derivatives, nx)
                 }
             }
 
@@ -431,7 +463,7 @@ macro_rules! export_fmu {
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe {
-                    $crate::fmi2::guard::get_state_vector::<M>(
+                    $crate::ffi::get_state_vector::<M, V>(
                         c,
                         $crate::ffi::StateVector::EventIndicators,
                         eventIndicators,
@@ -449,7 +481,7 @@ macro_rules! export_fmu {
                 nx: usize,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi2::guard::get_state_vector::<M>(c, $crate::ffi::StateVector::States, x, nx) }
+                unsafe { $crate::ffi::get_state_vector::<M, V>(c, $crate::ffi::StateVector::States, x, nx) }
             }
 
             /// # Safety
@@ -461,9 +493,7 @@ macro_rules! export_fmu {
                 nx: usize,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe {
-                    $crate::fmi2::guard::get_state_vector::<M>(c, $crate::ffi::StateVector::Nominals, x_nominal, nx)
-                }
+                unsafe { $crate::ffi::get_state_vector::<M, V>(c, $crate::ffi::StateVector::Nominals, x_nominal, nx) }
             }
 
             /// # Safety
@@ -478,9 +508,9 @@ macro_rules! export_fmu {
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe {
-                    $crate::fmi2::guard::unsupported::<M>(
+                    $crate::ffi::refused::<M, V>(
                         c,
-                        $crate::fmi2::phase::Func::SetRealInputDerivatives,
+                        $crate::core::phase::Call::SetInputDerivatives,
                         "canInterpolateInputs is false: inputs are held constant over a step",
                     )
                 }
@@ -498,9 +528,9 @@ macro_rules! export_fmu {
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe {
-                    $crate::fmi2::guard::unsupported::<M>(
+                    $crate::ffi::refused::<M, V>(
                         c,
-                        $crate::fmi2::phase::Func::GetRealOutputDerivatives,
+                        $crate::core::phase::Call::GetOutputDerivatives,
                         "maxOutputDerivativeOrder is 0",
                     )
                 }
@@ -532,9 +562,9 @@ macro_rules! export_fmu {
             pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe {
-                    $crate::fmi2::guard::unsupported::<M>(
+                    $crate::ffi::refused::<M, V>(
                         c,
-                        $crate::fmi2::phase::Func::CancelStep,
+                        $crate::core::phase::Call::CancelStep,
                         "steps are synchronous: there is never one to cancel",
                     )
                 }

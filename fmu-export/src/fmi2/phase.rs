@@ -2,42 +2,7 @@
 //! section 4.2.4 (Co-Simulation) and 3.2.3 (Model Exchange), one rule per function.
 #![forbid(unsafe_code)]
 
-use crate::core::phase::{phases, rule_of, ApiFunction, Only, Phase, Rule};
-
-/// The functions of the API that need an instance.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Func {
-    SetDebugLogging,
-    SetupExperiment,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    Terminate,
-    Reset,
-    FreeInstance,
-    GetValues,
-    SetValues,
-    GetFmuState,
-    SetFmuState,
-    FreeFmuState,
-    SerializeFmuState,
-    DeserializeFmuState,
-    GetDirectionalDerivative,
-    SetRealInputDerivatives,
-    GetRealOutputDerivatives,
-    DoStep,
-    CancelStep,
-    GetStatus,
-    EnterEventMode,
-    NewDiscreteStates,
-    EnterContinuousTimeMode,
-    CompletedIntegratorStep,
-    SetTime,
-    SetContinuousStates,
-    GetDerivatives,
-    GetEventIndicators,
-    GetContinuousStates,
-    GetNominals,
-}
+use crate::core::phase::{phases, Call, Only, Phase, Rule, Version};
 
 use Phase::{
     ContinuousTimeMode as Cont, Error as Err_, EventMode as Event, Fatal, InitializationMode as Init,
@@ -51,49 +16,45 @@ use Phase::{
 /// functions; the Co-Simulation ones need no mark, since a Model Exchange instance never
 /// reaches the phases they are allowed in.
 #[rustfmt::skip]
-const ALLOWED: [(Func, Rule); 30] = [
-    (Func::SetDebugLogging, Rule::new("fmi2SetDebugLogging", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
-    (Func::SetupExperiment, Rule::new("fmi2SetupExperiment", phases(&[Inst]), Only::Both)),
-    (Func::EnterInitializationMode, Rule::new("fmi2EnterInitializationMode", phases(&[Inst]), Only::Both)),
-    (Func::ExitInitializationMode, Rule::new("fmi2ExitInitializationMode", phases(&[Init]), Only::Both)),
-    (Func::Terminate, Rule::new("fmi2Terminate", phases(&[Step, Failed, Event, Cont]), Only::Both)),
-    (Func::Reset, Rule::new("fmi2Reset", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
-    (Func::FreeInstance, Rule::new("fmi2FreeInstance", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_, Fatal]), Only::Both)),
-    (Func::GetValues, Rule::new("fmi2GetXXX", phases(&[Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
-    (Func::SetValues, Rule::new("fmi2SetXXX", phases(&[Inst, Init, Step, Event, Cont]), Only::Both)),
-    (Func::GetFmuState, Rule::new("fmi2GetFMUstate", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
-    (Func::SetFmuState, Rule::new("fmi2SetFMUstate", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
-    (Func::FreeFmuState, Rule::new("fmi2FreeFMUstate", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
-    (Func::SerializeFmuState, Rule::new("fmi2SerializeFMUstate", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
-    (Func::DeserializeFmuState, Rule::new("fmi2DeSerializeFMUstate", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
-    (Func::GetDirectionalDerivative, Rule::new("fmi2GetDirectionalDerivative", phases(&[Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
-    (Func::SetRealInputDerivatives, Rule::new("fmi2SetRealInputDerivatives", phases(&[Inst, Init, Step]), Only::Both)),
-    (Func::GetRealOutputDerivatives, Rule::new("fmi2GetRealOutputDerivatives", phases(&[Step, Failed, Term, Err_]), Only::Both)),
-    (Func::DoStep, Rule::new("fmi2DoStep", phases(&[Step]), Only::Both)),
-    (Func::CancelStep, Rule::new("fmi2CancelStep", 0, Only::Both)),
-    (Func::GetStatus, Rule::new("fmi2GetXXXStatus", phases(&[Step, Failed, Term]), Only::Both)),
-    (Func::EnterEventMode, Rule::new("fmi2EnterEventMode", phases(&[Event, Cont]), Only::ModelExchange)),
-    (Func::NewDiscreteStates, Rule::new("fmi2NewDiscreteStates", phases(&[Event]), Only::ModelExchange)),
-    (Func::EnterContinuousTimeMode, Rule::new("fmi2EnterContinuousTimeMode", phases(&[Event]), Only::ModelExchange)),
-    (Func::CompletedIntegratorStep, Rule::new("fmi2CompletedIntegratorStep", phases(&[Cont]), Only::ModelExchange)),
-    (Func::SetTime, Rule::new("fmi2SetTime", phases(&[Event, Cont]), Only::ModelExchange)),
-    (Func::SetContinuousStates, Rule::new("fmi2SetContinuousStates", phases(&[Cont]), Only::ModelExchange)),
-    (Func::GetDerivatives, Rule::new("fmi2GetDerivatives", phases(&[Init, Event, Cont, Term, Err_]), Only::ModelExchange)),
-    (Func::GetEventIndicators, Rule::new("fmi2GetEventIndicators", phases(&[Init, Event, Cont, Term, Err_]), Only::ModelExchange)),
-    (Func::GetContinuousStates, Rule::new("fmi2GetContinuousStates", phases(&[Init, Event, Cont, Term, Err_]), Only::ModelExchange)),
-    (Func::GetNominals, Rule::new("fmi2GetNominalsOfContinuousStates", phases(&[Inst, Init, Event, Cont, Term, Err_]), Only::ModelExchange)),
+const ALLOWED: [(Call, Rule); 30] = [
+    (Call::SetDebugLogging, Rule::new("fmi2SetDebugLogging", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
+    (Call::SetupExperiment, Rule::new("fmi2SetupExperiment", phases(&[Inst]), Only::Both)),
+    (Call::EnterInitializationMode, Rule::new("fmi2EnterInitializationMode", phases(&[Inst]), Only::Both)),
+    (Call::ExitInitializationMode, Rule::new("fmi2ExitInitializationMode", phases(&[Init]), Only::Both)),
+    (Call::Terminate, Rule::new("fmi2Terminate", phases(&[Step, Failed, Event, Cont]), Only::Both)),
+    (Call::Reset, Rule::new("fmi2Reset", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
+    (Call::FreeInstance, Rule::new("fmi2FreeInstance", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_, Fatal]), Only::Both)),
+    (Call::GetValues, Rule::new("fmi2GetXXX", phases(&[Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
+    (Call::SetValues, Rule::new("fmi2SetXXX", phases(&[Inst, Init, Step, Event, Cont]), Only::Both)),
+    (Call::GetFmuState, Rule::new("fmi2GetFMUstate", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
+    (Call::SetFmuState, Rule::new("fmi2SetFMUstate", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
+    (Call::FreeFmuState, Rule::new("fmi2FreeFMUstate", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
+    (Call::SerializeFmuState, Rule::new("fmi2SerializeFMUstate", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
+    (Call::DeserializeFmuState, Rule::new("fmi2DeSerializeFMUstate", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
+    (Call::GetDirectionalDerivative, Rule::new("fmi2GetDirectionalDerivative", phases(&[Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
+    (Call::SetInputDerivatives, Rule::new("fmi2SetRealInputDerivatives", phases(&[Inst, Init, Step]), Only::Both)),
+    (Call::GetOutputDerivatives, Rule::new("fmi2GetRealOutputDerivatives", phases(&[Step, Failed, Term, Err_]), Only::Both)),
+    (Call::DoStep, Rule::new("fmi2DoStep", phases(&[Step]), Only::Both)),
+    (Call::CancelStep, Rule::new("fmi2CancelStep", 0, Only::Both)),
+    (Call::GetStatus, Rule::new("fmi2GetXXXStatus", phases(&[Step, Failed, Term]), Only::Both)),
+    (Call::EnterEventMode, Rule::new("fmi2EnterEventMode", phases(&[Event, Cont]), Only::ModelExchange)),
+    (Call::UpdateDiscreteStates, Rule::new("fmi2NewDiscreteStates", phases(&[Event]), Only::ModelExchange)),
+    (Call::EnterContinuousTimeMode, Rule::new("fmi2EnterContinuousTimeMode", phases(&[Event]), Only::ModelExchange)),
+    (Call::CompletedIntegratorStep, Rule::new("fmi2CompletedIntegratorStep", phases(&[Cont]), Only::ModelExchange)),
+    (Call::SetTime, Rule::new("fmi2SetTime", phases(&[Event, Cont]), Only::ModelExchange)),
+    (Call::SetContinuousStates, Rule::new("fmi2SetContinuousStates", phases(&[Cont]), Only::ModelExchange)),
+    (Call::GetDerivatives, Rule::new("fmi2GetDerivatives", phases(&[Init, Event, Cont, Term, Err_]), Only::ModelExchange)),
+    (Call::GetEventIndicators, Rule::new("fmi2GetEventIndicators", phases(&[Init, Event, Cont, Term, Err_]), Only::ModelExchange)),
+    (Call::GetContinuousStates, Rule::new("fmi2GetContinuousStates", phases(&[Init, Event, Cont, Term, Err_]), Only::ModelExchange)),
+    (Call::GetNominals, Rule::new("fmi2GetNominalsOfContinuousStates", phases(&[Inst, Init, Event, Cont, Term, Err_]), Only::ModelExchange)),
 ];
 
-impl Func {
-    pub fn model_exchange_only(self) -> bool {
-        self.rule().only == Only::ModelExchange
-    }
-}
+/// FMI 2.0, whose functions' rules are the table above.
+#[derive(Debug, Clone, Copy)]
+pub struct Fmi2;
 
-impl ApiFunction for Func {
-    fn rule(self) -> Rule {
-        rule_of(&ALLOWED, self)
-    }
+impl Version for Fmi2 {
+    const RULES: &'static [(Call, Rule)] = &ALLOWED;
 }
 
 #[cfg(test)]
@@ -102,25 +63,25 @@ mod tests {
 
     #[test]
     fn state_table_matches_the_standard_on_key_points() {
-        assert!(Func::DoStep.allowed_in(Phase::StepComplete));
-        assert!(!Func::DoStep.allowed_in(Phase::InitializationMode));
-        assert!(!Func::Terminate.allowed_in(Phase::Error));
-        assert!(Func::Reset.allowed_in(Phase::Error));
-        assert!(!Func::Reset.allowed_in(Phase::Fatal));
-        assert!(Func::FreeInstance.allowed_in(Phase::Fatal));
-        assert!(!Func::GetValues.allowed_in(Phase::Instantiated));
-        assert!(Func::SetValues.allowed_in(Phase::Instantiated));
-        assert!(!Func::SetValues.allowed_in(Phase::Terminated));
+        assert!(Fmi2::allowed_in(Call::DoStep, Phase::StepComplete));
+        assert!(!Fmi2::allowed_in(Call::DoStep, Phase::InitializationMode));
+        assert!(!Fmi2::allowed_in(Call::Terminate, Phase::Error));
+        assert!(Fmi2::allowed_in(Call::Reset, Phase::Error));
+        assert!(!Fmi2::allowed_in(Call::Reset, Phase::Fatal));
+        assert!(Fmi2::allowed_in(Call::FreeInstance, Phase::Fatal));
+        assert!(!Fmi2::allowed_in(Call::GetValues, Phase::Instantiated));
+        assert!(Fmi2::allowed_in(Call::SetValues, Phase::Instantiated));
+        assert!(!Fmi2::allowed_in(Call::SetValues, Phase::Terminated));
         for phase in [Inst, Init, Step, Term, Err_, Fatal, Failed] {
-            assert!(!Func::CancelStep.allowed_in(phase), "no asynchronous steps, nothing to cancel");
+            assert!(!Fmi2::allowed_in(Call::CancelStep, phase), "no asynchronous steps, nothing to cancel");
         }
         // After a discarded step: no new step and no inputs until the master restores a
         // snapshot, resets or terminates.
-        assert!(!Func::DoStep.allowed_in(Failed) && !Func::SetValues.allowed_in(Failed));
+        assert!(!Fmi2::allowed_in(Call::DoStep, Failed) && !Fmi2::allowed_in(Call::SetValues, Failed));
         assert!(
-            Func::SetFmuState.allowed_in(Failed)
-                && Func::GetStatus.allowed_in(Failed)
-                && Func::Terminate.allowed_in(Failed)
+            Fmi2::allowed_in(Call::SetFmuState, Failed)
+                && Fmi2::allowed_in(Call::GetStatus, Failed)
+                && Fmi2::allowed_in(Call::Terminate, Failed)
         );
     }
 

@@ -21,6 +21,7 @@ macro_rules! export_fmu3 {
             use $crate::fmi_sys::fmi3::*;
 
             type M = $model;
+            type V = $crate::fmi3::phase::Fmi3;
 
             /// # Safety
             /// The caller honours the FMI 3.0 contract of `fmi3GetVersion`.
@@ -34,7 +35,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetDebugLogging(instance: fmi3Instance, loggingOn: fmi3Boolean, nCategories: usize, categories: *const fmi3String) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::set_debug_logging::<M>(instance, loggingOn, nCategories, categories) }
+                unsafe { $crate::ffi::set_debug_logging::<M, V>(instance, loggingOn, nCategories, categories) }
             }
 
             /// # Safety
@@ -66,7 +67,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::free_instance::<M>(instance) }
+                unsafe { $crate::ffi::free_instance::<M, V>(instance) }
             }
 
             /// # Safety
@@ -82,7 +83,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::simple::<M>(instance, $crate::fmi3::phase::Func3::ExitInitializationMode) }
+                unsafe { $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::ExitInitializationMode) }
             }
 
             /// # Safety
@@ -90,7 +91,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::simple::<M>(instance, $crate::fmi3::phase::Func3::EnterEventMode) }
+                unsafe { $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::EnterEventMode) }
             }
 
             /// # Safety
@@ -98,7 +99,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::simple::<M>(instance, $crate::fmi3::phase::Func3::Terminate) }
+                unsafe { $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::Terminate) }
             }
 
             /// # Safety
@@ -106,7 +107,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::simple::<M>(instance, $crate::fmi3::phase::Func3::Reset) }
+                unsafe { $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::Reset) }
             }
 
             /// # Safety
@@ -114,7 +115,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetFloat32(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3Float32, _nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3GetFloat32", "this FMU has no Float32 variables") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetFloat32"), "this FMU has no Float32 variables") }
             }
 
             /// # Safety
@@ -130,7 +131,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetInt8(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3Int8, _nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3GetInt8", "this FMU has no Int8 variables") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetInt8"), "this FMU has no Int8 variables") }
             }
 
             /// # Safety
@@ -138,7 +139,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetUInt8(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3UInt8, _nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3GetUInt8", "this FMU has no UInt8 variables") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetUInt8"), "this FMU has no UInt8 variables") }
             }
 
             /// # Safety
@@ -146,7 +147,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetInt16(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3Int16, _nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3GetInt16", "this FMU has no Int16 variables") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetInt16"), "this FMU has no Int16 variables") }
             }
 
             /// # Safety
@@ -154,7 +155,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetUInt16(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3UInt16, _nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3GetUInt16", "this FMU has no UInt16 variables") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetUInt16"), "this FMU has no UInt16 variables") }
             }
 
             /// # Safety
@@ -170,7 +171,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetUInt32(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3UInt32, _nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3GetUInt32", "this FMU has no UInt32 variables") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetUInt32"), "this FMU has no UInt32 variables") }
             }
 
             /// # Safety
@@ -186,7 +187,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetUInt64(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3UInt64, _nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3GetUInt64", "this FMU has no UInt64 variables") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetUInt64"), "this FMU has no UInt64 variables") }
             }
 
             /// # Safety
@@ -202,7 +203,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetString(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3String, nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::get_string::<M>(instance, valueReferences, nValueReferences, values, nValues) }
+                unsafe { $crate::ffi::get_string::<M, V>(instance, valueReferences, nValueReferences, values, nValues) }
             }
 
             /// # Safety
@@ -210,7 +211,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetBinary(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _valueSizes: *mut usize, _values: *mut fmi3Binary, _nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3GetBinary", "this FMU has no Binary variables") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetBinary"), "this FMU has no Binary variables") }
             }
 
             /// # Safety
@@ -218,7 +219,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetClock(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3Clock) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3GetClock", "this FMU has no clocks") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetClock"), "this FMU has no clocks") }
             }
 
             /// # Safety
@@ -226,7 +227,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetFloat32(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3Float32, _nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3SetFloat32", "this FMU has no Float32 variables") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetFloat32"), "this FMU has no Float32 variables") }
             }
 
             /// # Safety
@@ -234,7 +235,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetFloat64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Float64, nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::set::<M, fmi3Float64>(instance, $crate::fmi3::guard::Wire3::Float64, valueReferences, nValueReferences, values, nValues, |x| Ok($crate::Value::Real(x))) }
+                unsafe { $crate::ffi::set::<M, V, fmi3Float64>(instance, $crate::fmi3::guard::Wire3::Float64, valueReferences, nValueReferences, values, nValues, |x| Ok($crate::Value::Real(x))) }
             }
 
             /// # Safety
@@ -242,7 +243,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetInt8(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3Int8, _nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3SetInt8", "this FMU has no Int8 variables") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetInt8"), "this FMU has no Int8 variables") }
             }
 
             /// # Safety
@@ -250,7 +251,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetUInt8(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3UInt8, _nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3SetUInt8", "this FMU has no UInt8 variables") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetUInt8"), "this FMU has no UInt8 variables") }
             }
 
             /// # Safety
@@ -258,7 +259,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetInt16(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3Int16, _nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3SetInt16", "this FMU has no Int16 variables") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetInt16"), "this FMU has no Int16 variables") }
             }
 
             /// # Safety
@@ -266,7 +267,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetUInt16(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3UInt16, _nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3SetUInt16", "this FMU has no UInt16 variables") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetUInt16"), "this FMU has no UInt16 variables") }
             }
 
             /// # Safety
@@ -274,7 +275,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetInt32(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Int32, nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::set::<M, fmi3Int32>(instance, $crate::fmi3::guard::Wire3::Int32, valueReferences, nValueReferences, values, nValues, |i| Ok($crate::Value::Integer(i))) }
+                unsafe { $crate::ffi::set::<M, V, fmi3Int32>(instance, $crate::fmi3::guard::Wire3::Int32, valueReferences, nValueReferences, values, nValues, |i| Ok($crate::Value::Integer(i))) }
             }
 
             /// # Safety
@@ -282,7 +283,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetUInt32(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3UInt32, _nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3SetUInt32", "this FMU has no UInt32 variables") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetUInt32"), "this FMU has no UInt32 variables") }
             }
 
             /// # Safety
@@ -290,7 +291,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetInt64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Int64, nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::set::<M, fmi3Int64>(instance, $crate::fmi3::guard::Wire3::Int64, valueReferences, nValueReferences, values, nValues, $crate::fmi3::guard::enumeration_value) }
+                unsafe { $crate::ffi::set::<M, V, fmi3Int64>(instance, $crate::fmi3::guard::Wire3::Int64, valueReferences, nValueReferences, values, nValues, $crate::fmi3::guard::enumeration_value) }
             }
 
             /// # Safety
@@ -298,7 +299,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetUInt64(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3UInt64, _nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3SetUInt64", "this FMU has no UInt64 variables") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetUInt64"), "this FMU has no UInt64 variables") }
             }
 
             /// # Safety
@@ -306,7 +307,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetBoolean(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Boolean, nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::set::<M, u8>(instance, $crate::fmi3::guard::Wire3::Boolean, valueReferences, nValueReferences, values as *const u8, nValues, |b| Ok($crate::Value::Boolean(b != 0))) }
+                unsafe { $crate::ffi::set::<M, V, u8>(instance, $crate::fmi3::guard::Wire3::Boolean, valueReferences, nValueReferences, values as *const u8, nValues, |b| Ok($crate::Value::Boolean(b != 0))) }
             }
 
             /// # Safety
@@ -314,7 +315,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetString(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3String, nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::set_string::<M>(instance, valueReferences, nValueReferences, values, nValues) }
+                unsafe { $crate::ffi::set_string::<M, V>(instance, $crate::fmi3::guard::Wire3::String, valueReferences, nValueReferences, values, nValues) }
             }
 
             /// # Safety
@@ -322,7 +323,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetBinary(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _valueSizes: *const usize, _values: *const fmi3Binary, _nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3SetBinary", "this FMU has no Binary variables") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetBinary"), "this FMU has no Binary variables") }
             }
 
             /// # Safety
@@ -330,7 +331,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetClock(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3Clock) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3SetClock", "this FMU has no clocks") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetClock"), "this FMU has no clocks") }
             }
 
             /// # Safety
@@ -338,7 +339,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(instance: fmi3Instance, _valueReference: fmi3ValueReference, _nDependencies: *mut usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3GetNumberOfVariableDependencies", "the dependencies are those of ModelStructure in modelDescription.xml (providesPerElementDependencies is false)") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetNumberOfVariableDependencies"), "the dependencies are those of ModelStructure in modelDescription.xml (providesPerElementDependencies is false)") }
             }
 
             /// # Safety
@@ -346,7 +347,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetVariableDependencies(instance: fmi3Instance, _dependent: fmi3ValueReference, _elementIndicesOfDependent: *mut usize, _independents: *mut fmi3ValueReference, _elementIndicesOfIndependents: *mut usize, _dependencyKinds: *mut fmi3DependencyKind, _nDependencies: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3GetVariableDependencies", "the dependencies are those of ModelStructure in modelDescription.xml (providesPerElementDependencies is false)") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetVariableDependencies"), "the dependencies are those of ModelStructure in modelDescription.xml (providesPerElementDependencies is false)") }
             }
 
             /// # Safety
@@ -354,7 +355,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::get_fmu_state::<M>(instance, FMUState) }
+                unsafe { $crate::ffi::get_fmu_state::<M, V>(instance, FMUState) }
             }
 
             /// # Safety
@@ -362,7 +363,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::set_fmu_state::<M>(instance, FMUState) }
+                unsafe { $crate::ffi::set_fmu_state::<M, V>(instance, FMUState) }
             }
 
             /// # Safety
@@ -370,7 +371,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::free_fmu_state::<M>(instance, FMUState) }
+                unsafe { $crate::ffi::free_fmu_state::<M, V>(instance, FMUState) }
             }
 
             /// # Safety
@@ -378,7 +379,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SerializedFMUStateSize(instance: fmi3Instance, FMUState: fmi3FMUState, size: *mut usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::serialized_size::<M>(instance, FMUState, size) }
+                unsafe { $crate::ffi::serialized_size::<M, V>(instance, FMUState, size) }
             }
 
             /// # Safety
@@ -386,7 +387,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SerializeFMUState(instance: fmi3Instance, FMUState: fmi3FMUState, serializedState: *mut fmi3Byte, size: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::serialize::<M>(instance, FMUState, serializedState, size) }
+                unsafe { $crate::ffi::serialize::<M, V>(instance, FMUState, serializedState, size) }
             }
 
             /// # Safety
@@ -394,7 +395,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3DeserializeFMUState(instance: fmi3Instance, serializedState: *const fmi3Byte, size: usize, FMUState: *mut fmi3FMUState) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::deserialize::<M>(instance, serializedState, size, FMUState) }
+                unsafe { $crate::ffi::deserialize::<M, V>(instance, serializedState, size, FMUState) }
             }
 
             /// # Safety
@@ -402,7 +403,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetDirectionalDerivative(instance: fmi3Instance, unknowns: *const fmi3ValueReference, nUnknowns: usize, knowns: *const fmi3ValueReference, nKnowns: usize, seed: *const fmi3Float64, nSeed: usize, sensitivity: *mut fmi3Float64, nSensitivity: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::get_derivative::<M>(instance, $crate::fmi3::guard::Derivative::Directional, unknowns, nUnknowns, knowns, nKnowns, seed, nSeed, sensitivity, nSensitivity) }
+                unsafe { $crate::ffi::get_derivative::<M, V>(instance, $crate::ffi::Derivative::Directional, unknowns, knowns, seed, sensitivity, $crate::ffi::DerivativeLengths { unknowns: nUnknowns, knowns: nKnowns, seed: nSeed, sensitivity: nSensitivity }) }
             }
 
             /// # Safety
@@ -410,7 +411,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetAdjointDerivative(instance: fmi3Instance, unknowns: *const fmi3ValueReference, nUnknowns: usize, knowns: *const fmi3ValueReference, nKnowns: usize, seed: *const fmi3Float64, nSeed: usize, sensitivity: *mut fmi3Float64, nSensitivity: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::get_derivative::<M>(instance, $crate::fmi3::guard::Derivative::Adjoint, unknowns, nUnknowns, knowns, nKnowns, seed, nSeed, sensitivity, nSensitivity) }
+                unsafe { $crate::ffi::get_derivative::<M, V>(instance, $crate::ffi::Derivative::Adjoint, unknowns, knowns, seed, sensitivity, $crate::ffi::DerivativeLengths { unknowns: nUnknowns, knowns: nKnowns, seed: nSeed, sensitivity: nSensitivity }) }
             }
 
             /// # Safety
@@ -418,7 +419,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3EnterConfigurationMode(instance: fmi3Instance) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3EnterConfigurationMode", "this FMU has no structural parameters") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3EnterConfigurationMode"), "this FMU has no structural parameters") }
             }
 
             /// # Safety
@@ -426,7 +427,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3ExitConfigurationMode(instance: fmi3Instance) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3ExitConfigurationMode", "this FMU has no structural parameters") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3ExitConfigurationMode"), "this FMU has no structural parameters") }
             }
 
             /// # Safety
@@ -434,7 +435,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetIntervalDecimal(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _intervals: *mut fmi3Float64, _qualifiers: *mut fmi3IntervalQualifier) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3GetIntervalDecimal", "this FMU has no clocks") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetIntervalDecimal"), "this FMU has no clocks") }
             }
 
             /// # Safety
@@ -442,7 +443,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetIntervalFraction(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _counters: *mut fmi3UInt64, _resolutions: *mut fmi3UInt64, _qualifiers: *mut fmi3IntervalQualifier) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3GetIntervalFraction", "this FMU has no clocks") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetIntervalFraction"), "this FMU has no clocks") }
             }
 
             /// # Safety
@@ -450,7 +451,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetShiftDecimal(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _shifts: *mut fmi3Float64) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3GetShiftDecimal", "this FMU has no clocks") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetShiftDecimal"), "this FMU has no clocks") }
             }
 
             /// # Safety
@@ -458,7 +459,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetShiftFraction(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _counters: *mut fmi3UInt64, _resolutions: *mut fmi3UInt64) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3GetShiftFraction", "this FMU has no clocks") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetShiftFraction"), "this FMU has no clocks") }
             }
 
             /// # Safety
@@ -466,7 +467,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetIntervalDecimal(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _intervals: *const fmi3Float64) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3SetIntervalDecimal", "this FMU has no clocks") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetIntervalDecimal"), "this FMU has no clocks") }
             }
 
             /// # Safety
@@ -474,7 +475,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetIntervalFraction(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _counters: *const fmi3UInt64, _resolutions: *const fmi3UInt64) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3SetIntervalFraction", "this FMU has no clocks") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetIntervalFraction"), "this FMU has no clocks") }
             }
 
             /// # Safety
@@ -482,7 +483,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetShiftDecimal(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _shifts: *const fmi3Float64) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3SetShiftDecimal", "this FMU has no clocks") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetShiftDecimal"), "this FMU has no clocks") }
             }
 
             /// # Safety
@@ -490,7 +491,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetShiftFraction(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _counters: *const fmi3UInt64, _resolutions: *const fmi3UInt64) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3SetShiftFraction", "this FMU has no clocks") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetShiftFraction"), "this FMU has no clocks") }
             }
 
             /// # Safety
@@ -498,7 +499,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(instance: fmi3Instance) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3EvaluateDiscreteStates", "providesEvaluateDiscreteStates is false") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3EvaluateDiscreteStates"), "providesEvaluateDiscreteStates is false") }
             }
 
             /// # Safety
@@ -514,7 +515,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::simple::<M>(instance, $crate::fmi3::phase::Func3::EnterContinuousTimeMode) }
+                unsafe { $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::EnterContinuousTimeMode) }
             }
 
             /// # Safety
@@ -522,7 +523,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3CompletedIntegratorStep(instance: fmi3Instance, _noSetFMUStatePriorToCurrentPoint: fmi3Boolean, enterEventMode: *mut fmi3Boolean, terminateSimulation: *mut fmi3Boolean) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::completed_integrator_step::<M>(instance, enterEventMode, terminateSimulation) }
+                unsafe { $crate::ffi::completed_integrator_step::<M, V, fmi3Boolean>(instance, enterEventMode, terminateSimulation) }
             }
 
             /// # Safety
@@ -530,7 +531,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::set_time::<M>(instance, time) }
+                unsafe { $crate::ffi::set_time::<M, V>(instance, time) }
             }
 
             /// # Safety
@@ -538,7 +539,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetContinuousStates(instance: fmi3Instance, continuousStates: *const fmi3Float64, nContinuousStates: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::set_continuous_states::<M>(instance, continuousStates, nContinuousStates) }
+                unsafe { $crate::ffi::set_continuous_states::<M, V>(instance, continuousStates, nContinuousStates) }
             }
 
             /// # Safety
@@ -546,7 +547,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(instance: fmi3Instance, derivatives: *mut fmi3Float64, nContinuousStates: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::get_state_vector::<M>(instance, $crate::ffi::StateVector::Derivatives, derivatives, nContinuousStates) }
+                unsafe { $crate::ffi::get_state_vector::<M, V>(instance, $crate::ffi::StateVector::Derivatives, derivatives, nContinuousStates) }
             }
 
             /// # Safety
@@ -554,7 +555,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetEventIndicators(instance: fmi3Instance, eventIndicators: *mut fmi3Float64, nEventIndicators: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::get_state_vector::<M>(instance, $crate::ffi::StateVector::EventIndicators, eventIndicators, nEventIndicators) }
+                unsafe { $crate::ffi::get_state_vector::<M, V>(instance, $crate::ffi::StateVector::EventIndicators, eventIndicators, nEventIndicators) }
             }
 
             /// # Safety
@@ -562,7 +563,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetContinuousStates(instance: fmi3Instance, continuousStates: *mut fmi3Float64, nContinuousStates: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::get_state_vector::<M>(instance, $crate::ffi::StateVector::States, continuousStates, nContinuousStates) }
+                unsafe { $crate::ffi::get_state_vector::<M, V>(instance, $crate::ffi::StateVector::States, continuousStates, nContinuousStates) }
             }
 
             /// # Safety
@@ -570,7 +571,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(instance: fmi3Instance, nominals: *mut fmi3Float64, nContinuousStates: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::get_state_vector::<M>(instance, $crate::ffi::StateVector::Nominals, nominals, nContinuousStates) }
+                unsafe { $crate::ffi::get_state_vector::<M, V>(instance, $crate::ffi::StateVector::Nominals, nominals, nContinuousStates) }
             }
 
             /// # Safety
@@ -594,7 +595,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::simple::<M>(instance, $crate::fmi3::phase::Func3::EnterStepMode) }
+                unsafe { $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::EnterStepMode) }
             }
 
             /// # Safety
@@ -618,7 +619,7 @@ macro_rules! export_fmu3 {
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3ActivateModelPartition(instance: fmi3Instance, _clockReference: fmi3ValueReference, _activationTime: fmi3Float64) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::refused::<M>(instance, "fmi3ActivateModelPartition", "this FMU has no Scheduled Execution interface") }
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3ActivateModelPartition"), "this FMU has no Scheduled Execution interface") }
             }
 
             /// Every function above, with the exact type of the standard's header (checked

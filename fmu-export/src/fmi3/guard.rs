@@ -1,8 +1,9 @@
-//! The FMI 3.0 side of the one place where C meets Rust. The panic catch, the state-machine
-//! check, the log line of a failure, the pointer checks and the FMU-state code are the 2.0
-//! guard's (`guard::run` and its helpers); here are only what 3.0 does differently: its
-//! logger, its instantiate functions, its status type, its value types (an Enumeration
-//! travels as an Int64) and the array lengths every 3.0 array call carries.
+//! The FMI 3.0 C side over the shared one (`ffi`): the importer's logger and its
+//! intermediate-update callback, the three instantiate functions, fmi3EnterInitializationMode
+//! (2.0's setup and enter in one), the Float64 variables 3.0 declares beyond the table (time,
+//! the event indicators), Enumerations as Int64, fmi3DoStep's outputs, the discrete-state
+//! update and the output derivatives. Every other exported function goes straight to `ffi`'s
+//! generic one with [`Fmi3`] as the version.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
@@ -10,15 +11,14 @@ use std::ptr;
 use fmi_sys::fmi3::*;
 
 use super::description::{event_indicator_vrs, time_vr};
-use super::phase::Func3;
 use crate::core::error::{FmuResult, Severity};
-use crate::core::instance::{Instance, LogSink, LogStatus};
+use crate::core::instance::{LogSink, LogStatus};
 use crate::core::logger::Category;
-use crate::core::model::output_derivative_order;
-use crate::core::model::{FmuModel, Interface};
-use crate::core::phase::Phase;
+use crate::core::model::{output_derivative_order, FmuModel, Interface};
+use crate::core::phase::{Call, Phase};
 use crate::core::table::{Type, Value, Wire};
-use crate::ffi::{c_text, fmu_state, out, run, slice, slice_mut, state_vector, text, StateVector};
+use crate::ffi::{c_text, check_lengths, get_into, out, slice, slice_mut, text, CInstance, CSide, Request};
+use crate::fmi3::phase::Fmi3;
 
 /// The importer's logger, its intermediate-update callback (Co-Simulation, if it gave one)
 /// and their environment, kept from instantiation.
@@ -26,15 +26,6 @@ pub struct CLogger3 {
     env: fmi3InstanceEnvironment,
     callback: unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String),
     intermediate_update: fmi3IntermediateUpdateCallback,
-}
-
-fn status_of(severity: Severity) -> fmi3Status {
-    match severity {
-        Severity::Warning => fmi3Status_fmi3Warning,
-        Severity::Discard => fmi3Status_fmi3Discard,
-        Severity::Error => fmi3Status_fmi3Error,
-        Severity::Fatal => fmi3Status_fmi3Fatal,
-    }
 }
 
 impl LogSink for CLogger3 {
@@ -71,7 +62,40 @@ impl LogSink for CLogger3 {
     }
 }
 
-pub type CInstance3<M> = Instance<M, CLogger3>;
+impl CSide for Fmi3 {
+    type Status = fmi3Status;
+    type Sink = CLogger3;
+    const OK: fmi3Status = fmi3Status_fmi3OK;
+    const VALUE_REFERENCES: &'static str = "valueReferences";
+    const VALUES: &'static str = "values";
+    const CONTINUOUS_STATES: &'static str = "continuousStates";
+    const DERIVATIVE_ARRAYS: [&'static str; 4] = ["unknowns", "knowns", "seed", "sensitivity"];
+    const SERIALIZED_SIZE: &'static str = "fmi3SerializedFMUStateSize";
+
+    fn status(severity: Severity) -> fmi3Status {
+        match severity {
+            Severity::Warning => fmi3Status_fmi3Warning,
+            Severity::Discard => fmi3Status_fmi3Discard,
+            Severity::Error => fmi3Status_fmi3Error,
+            Severity::Fatal => fmi3Status_fmi3Fatal,
+        }
+    }
+}
+
+type CInstance3<M> = CInstance<M, Fmi3>;
+
+/// `ffi::call` for 3.0.
+///
+/// # Safety
+/// As `ffi::call`.
+unsafe fn call<M: FmuModel>(
+    c: fmi3Instance,
+    func: Call,
+    body: impl FnOnce(&mut CInstance3<M>) -> FmuResult,
+) -> fmi3Status {
+    // SAFETY: the caller's promise, passed on.
+    unsafe { crate::ffi::call::<M, Fmi3>(c, func, body) }
+}
 
 /// The 3.0 functions that carry values, by the types they accept.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -107,22 +131,6 @@ impl Wire for Wire3 {
     }
 }
 
-/// `guard::run` with the 3.0 status.
-///
-/// # Safety
-/// `c` is NULL or a pointer returned by this module's instantiate for `M`, not yet freed.
-pub unsafe fn call<M: FmuModel>(
-    c: fmi3Instance,
-    func: Func3,
-    body: impl FnOnce(&mut CInstance3<M>) -> FmuResult,
-) -> fmi3Status {
-    // SAFETY: the caller's promise, passed on.
-    match unsafe { run::<M, CLogger3, Func3>(c, func, body) } {
-        Ok(()) => fmi3Status_fmi3OK,
-        Err(severity) => status_of(severity),
-    }
-}
-
 pub fn version() -> *const std::ffi::c_char {
     c"3.0".as_ptr()
 }
@@ -145,45 +153,18 @@ unsafe fn instantiate<M: FmuModel>(
     intermediate_update: fmi3IntermediateUpdateCallback,
     refusal: Option<String>,
 ) -> fmi3Instance {
-    let made = catch_unwind(AssertUnwindSafe(|| {
-        // Without a logger there is no one to tell why we refuse, nor to tell anything later.
-        let Some(callback) = log else { return ptr::null_mut() };
-        let logger = CLogger3 { env, callback, intermediate_update };
-        // SAFETY: NULL or the importer's NUL-terminated strings, valid during this call.
-        let shown_name = unsafe { text(name, "instanceName") }.unwrap_or("");
-        let refuse = |why: String| {
-            logger.log(shown_name, LogStatus::Error, Category::StatusError, &format!("{function}: {why}"));
-            ptr::null_mut()
-        };
-        if shown_name.is_empty() {
-            return refuse("instanceName must be a non-empty UTF-8 string".into());
-        }
-        if let Some(why) = refusal {
-            return refuse(why);
-        }
-        if interface == Interface::ModelExchange && M::table().states.is_empty() {
-            return refuse(format!(
-                "{} is a Co-Simulation FMU only; it has no Model Exchange interface",
-                M::MODEL_NAME
-            ));
-        }
-        let expected = super::description::token::<M>();
-        match unsafe { text(token, "instantiationToken") } {
-            Ok(g) if g == expected => {}
-            Ok(g) => {
-                return refuse(format!(
-                    "instantiationToken {g} does not match this binary's {expected}: the modelDescription.xml belongs to another build"
-                ))
-            }
-            Err(e) => return refuse(e.message),
-        }
-        // FMI 3.0 passes the resources folder as a native path, not a URI; NULL means none.
-        let resources =
-            unsafe { text(resource_path, "resourcePath") }.ok().filter(|p| !p.is_empty()).map(std::path::PathBuf::from);
-        let instance = CInstance3::<M>::new(shown_name, expected, interface, logger, logging_on, resources);
-        Box::into_raw(Box::new(instance)) as fmi3Instance
-    }));
-    made.unwrap_or(ptr::null_mut())
+    // Without a logger there is no one to tell why we refuse, nor to tell anything later.
+    let Some(callback) = log else { return ptr::null_mut() };
+    let logger = CLogger3 { env, callback, intermediate_update };
+    let request =
+        Request { function, interface: Ok(interface), token, token_name: "instantiationToken", logging_on, refusal };
+    // FMI 3.0 passes the resources folder as a native path, not a URI; NULL means none.
+    let resources = |_: &CLogger3, _: &str| {
+        // SAFETY: NULL or the importer's NUL-terminated path.
+        unsafe { text(resource_path, "resourcePath") }.ok().filter(|p| !p.is_empty()).map(std::path::PathBuf::from)
+    };
+    // SAFETY: the importer's strings, valid as the contract says.
+    unsafe { crate::ffi::instantiate::<M, Fmi3>(logger, name, super::description::token::<M>(), request, resources) }
 }
 
 /// # Safety
@@ -282,41 +263,13 @@ pub unsafe fn instantiate_scheduled_execution<M: FmuModel>(
     ptr::null_mut()
 }
 
-/// # Safety
-/// `c` is NULL or an instance not yet freed; it is invalid afterwards.
-pub unsafe fn free_instance<M: FmuModel>(c: fmi3Instance) {
-    if c.is_null() {
-        return;
-    }
-    // SAFETY: `c` came from Box::into_raw in `instantiate` and is freed once, by the contract.
-    let _ = catch_unwind(AssertUnwindSafe(|| drop(unsafe { Box::from_raw(c as *mut CInstance3<M>) })));
-}
-
-/// # Safety
-/// As `call`; `categories` holds `n` C strings.
-pub unsafe fn set_debug_logging<M: FmuModel>(
-    c: fmi3Instance,
-    on: fmi3Boolean,
-    n: usize,
-    categories: *const fmi3String,
-) -> fmi3Status {
-    // SAFETY (all blocks of this file below): the pointers are the master's, valid as the
-    // FMI function's contract says, which the caller of this function promises.
-    unsafe {
-        call::<M>(c, Func3::SetDebugLogging, |i| {
-            let names = slice(categories, n, "categories")?
-                .iter()
-                .map(|&p| text(p, "a category name"))
-                .collect::<FmuResult<Vec<_>>>()?;
-            i.set_debug_logging(on, &names)
-        })
-    }
-}
+// SAFETY (every block below): the pointers are the master's, valid as the FMI function's
+// contract says, which the caller of the function promises.
 
 /// fmi3EnterInitializationMode: 2.0's fmi2SetupExperiment and fmi2EnterInitializationMode in one.
 ///
 /// # Safety
-/// As `call`.
+/// As `ffi::call`.
 pub unsafe fn enter_initialization_mode<M: FmuModel>(
     c: fmi3Instance,
     tol_defined: fmi3Boolean,
@@ -326,7 +279,7 @@ pub unsafe fn enter_initialization_mode<M: FmuModel>(
     stop: fmi3Float64,
 ) -> fmi3Status {
     unsafe {
-        call::<M>(c, Func3::EnterInitializationMode, |i| {
+        call::<M>(c, Call::EnterInitializationMode, |i| {
             // A clamped tolerance is a warning: initialization is entered all the same.
             let setup = i.setup_experiment(tol_defined.then_some(tol), start, stop_defined.then_some(stop));
             if setup.as_ref().is_err_and(|e| e.severity != Severity::Warning) {
@@ -337,81 +290,30 @@ pub unsafe fn enter_initialization_mode<M: FmuModel>(
     }
 }
 
-/// # Safety
-/// As `call`.
-pub unsafe fn simple<M: FmuModel>(c: fmi3Instance, func: Func3) -> fmi3Status {
-    unsafe {
-        call::<M>(c, func, |i| match func {
-            Func3::ExitInitializationMode => i.exit_initialization_mode(),
-            Func3::Terminate => i.terminate(),
-            Func3::Reset => i.reset(),
-            Func3::EnterEventMode => i.enter_event_mode(),
-            Func3::EnterContinuousTimeMode => i.enter_continuous_time_mode(),
-            Func3::EnterStepMode => Err("this FMU has no Event Mode in Co-Simulation".into()),
-            other => Err(format!("{other:?} is not a simple call").into()),
-        })
-    }
-}
-
-/// A function whose type or capability this FMU does not have.
-///
-/// # Safety
-/// As `call`.
-pub unsafe fn refused<M: FmuModel>(c: fmi3Instance, name: &'static str, why: &'static str) -> fmi3Status {
-    unsafe { call::<M>(c, Func3::Refused(name), |_| Err(why.into())) }
-}
-
-/// Every 3.0 array of values says its length twice; this FMU's variables are scalars.
-fn check_lengths(n_vr: usize, n_values: usize) -> FmuResult {
-    if n_vr == n_values {
-        Ok(())
-    } else {
-        Err(format!("nValues = {n_values}, but nValueReferences = {n_vr}: every variable of this FMU is a scalar")
-            .into())
-    }
-}
-
-/// What every getter and setter shares: the state-machine check, the two lengths, the value
-/// references; `access` does the rest with them.
-///
-/// # Safety
-/// As `call`; `vr` holds `n_vr` elements.
-unsafe fn values<M: FmuModel>(
-    c: fmi3Instance,
-    func: Func3,
-    vr: *const fmi3ValueReference,
-    n_vr: usize,
-    n_values: usize,
-    access: impl FnOnce(&mut CInstance3<M>, &[fmi3ValueReference]) -> FmuResult,
-) -> fmi3Status {
-    unsafe {
-        call::<M>(c, func, |i| {
-            check_lengths(n_vr, n_values)?;
-            access(i, slice(vr, n_vr, "valueReferences")?)
-        })
-    }
-}
-
 /// The getters of Float64, Int32, Int64 and Boolean.
 ///
 /// # Safety
-/// As `call`; `vr` holds `n_vr` elements and `values` `n_values`.
+/// As `ffi::call`; `vr` holds `n_vr` elements and `values` `n_values`.
 pub unsafe fn get<M: FmuModel, T>(
     c: fmi3Instance,
     wire: Wire3,
     vr: *const fmi3ValueReference,
     n_vr: usize,
-    out: *mut T,
+    values: *mut T,
     n_values: usize,
     unwrap: impl Fn(Value) -> Option<T>,
 ) -> fmi3Status {
     unsafe {
-        values::<M>(c, Func3::GetValues, vr, n_vr, n_values, |i, vr| {
-            let out = slice_mut(out, n_values, "values")?;
-            if wire == Wire3::Float64 && vr.iter().any(|&r| is_beyond_table::<M>(r)) {
-                get_with_time_and_indicators(i, vr, out, unwrap)
+        call::<M>(c, Call::GetValues, |i| {
+            if wire == Wire3::Float64
+                && n_vr == n_values
+                && slice(vr, n_vr, Fmi3::VALUE_REFERENCES)?.iter().any(|&r| is_beyond_table::<M>(r))
+            {
+                let (vr, values) =
+                    (slice(vr, n_vr, Fmi3::VALUE_REFERENCES)?, slice_mut(values, n_values, Fmi3::VALUES)?);
+                get_with_time_and_indicators(i, vr, values, unwrap)
             } else {
-                i.get(wire, vr, out, unwrap)
+                get_into::<M, Fmi3, T>(i, wire, vr, n_vr, values, n_values, unwrap)
             }
         })
     }
@@ -456,69 +358,13 @@ fn get_with_time_and_indicators<M: FmuModel, T>(
     warning.map_or(Ok(()), Err)
 }
 
-/// The setters of every type.
-///
-/// # Safety
-/// As `call`; `vr` holds `n_vr` elements and `values` `n_values`.
-pub unsafe fn set<M: FmuModel, T: Copy>(
-    c: fmi3Instance,
-    wire: Wire3,
-    vr: *const fmi3ValueReference,
-    n_vr: usize,
-    given: *const T,
-    n_values: usize,
-    wrap: impl Fn(T) -> FmuResult<Value>,
-) -> fmi3Status {
-    unsafe {
-        values::<M>(c, Func3::SetValues, vr, n_vr, n_values, |i, vr| {
-            i.set(wire, vr, slice(given, n_values, "values")?, wrap)
-        })
-    }
-}
-
 /// An Enumeration item's value as the table holds it.
 pub fn enumeration_value(x: i64) -> FmuResult<Value> {
     i32::try_from(x).map(Value::Integer).map_err(|_| format!("{x} is not the value of any item").into())
 }
 
 /// # Safety
-/// As `call`; the strings written stay valid until the next fmi3GetString or fmi3FreeInstance.
-pub unsafe fn get_string<M: FmuModel>(
-    c: fmi3Instance,
-    vr: *const fmi3ValueReference,
-    n_vr: usize,
-    out: *mut fmi3String,
-    n_values: usize,
-) -> fmi3Status {
-    unsafe {
-        values::<M>(c, Func3::GetValues, vr, n_vr, n_values, |i, vr| {
-            let out = slice_mut(out, n_values, "values")?;
-            for (slot, s) in out.iter_mut().zip(i.get_strings(vr)?) {
-                *slot = s.as_ptr();
-            }
-            Ok(())
-        })
-    }
-}
-
-/// # Safety
-/// As `call`; each string is NULL or NUL-terminated.
-pub unsafe fn set_string<M: FmuModel>(
-    c: fmi3Instance,
-    vr: *const fmi3ValueReference,
-    n_vr: usize,
-    given: *const fmi3String,
-    n_values: usize,
-) -> fmi3Status {
-    unsafe {
-        set::<M, fmi3String>(c, Wire3::String, vr, n_vr, given, n_values, |p| {
-            Ok(Value::String(text(p, "the string")?.to_owned()))
-        })
-    }
-}
-
-/// # Safety
-/// As `call`; the four outputs are NULL or writable.
+/// As `ffi::call`; the four outputs are NULL or writable.
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn do_step<M: FmuModel>(
     c: fmi3Instance,
@@ -530,7 +376,7 @@ pub unsafe fn do_step<M: FmuModel>(
     last_successful_time: *mut fmi3Float64,
 ) -> fmi3Status {
     unsafe {
-        call::<M>(c, Func3::DoStep, |i| {
+        call::<M>(c, Call::DoStep, |i| {
             let event = out(event_handling_needed, "eventHandlingNeeded")?;
             let terminate = out(terminate, "terminateSimulation")?;
             let early = out(early_return, "earlyReturn")?;
@@ -551,102 +397,7 @@ pub unsafe fn do_step<M: FmuModel>(
 }
 
 /// # Safety
-/// As `call`; `state` is NULL or points to an FMUState pointer.
-pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
-    unsafe { call::<M>(c, Func3::GetFmuState, |i| fmu_state::get(i, state)) }
-}
-
-/// # Safety
-/// As `call`. `state` is only compared with the instance's live snapshots, never read.
-pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi3Instance, state: fmi3FMUState) -> fmi3Status {
-    unsafe { call::<M>(c, Func3::SetFmuState, |i| i.restore_snapshot_at(state as usize)) }
-}
-
-/// # Safety
-/// As `call`; `state` is NULL or points to an FMUState pointer, which is invalid afterwards.
-pub unsafe fn free_fmu_state<M: FmuModel>(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
-    unsafe { call::<M>(c, Func3::FreeFmuState, |i| fmu_state::free(i, state)) }
-}
-
-/// # Safety
-/// As `call`; `size` is NULL or writable.
-pub unsafe fn serialized_size<M: FmuModel>(c: fmi3Instance, state: fmi3FMUState, size: *mut usize) -> fmi3Status {
-    unsafe { call::<M>(c, Func3::SerializeFmuState, |i| fmu_state::size(i, state, size)) }
-}
-
-/// # Safety
-/// As `call`; `bytes` holds `size` bytes.
-pub unsafe fn serialize<M: FmuModel>(
-    c: fmi3Instance,
-    state: fmi3FMUState,
-    bytes: *mut fmi3Byte,
-    size: usize,
-) -> fmi3Status {
-    unsafe {
-        call::<M>(c, Func3::SerializeFmuState, |i| {
-            fmu_state::serialize(i, state, bytes, size, "fmi3SerializedFMUStateSize")
-        })
-    }
-}
-
-/// # Safety
-/// As `call`; `bytes` holds `size` bytes; `state` is NULL or points to an FMUState pointer.
-pub unsafe fn deserialize<M: FmuModel>(
-    c: fmi3Instance,
-    bytes: *const fmi3Byte,
-    size: usize,
-    state: *mut fmi3FMUState,
-) -> fmi3Status {
-    unsafe { call::<M>(c, Func3::DeserializeFmuState, |i| fmu_state::deserialize(i, bytes, size, state)) }
-}
-
-/// Directional (J seed) or adjoint (J^T seed) derivatives.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Derivative {
-    Directional,
-    Adjoint,
-}
-
-/// # Safety
-/// As `call`; each array holds the number of elements its length argument says.
-#[allow(clippy::too_many_arguments)]
-pub unsafe fn get_derivative<M: FmuModel>(
-    c: fmi3Instance,
-    which: Derivative,
-    unknowns: *const fmi3ValueReference,
-    n_unknowns: usize,
-    knowns: *const fmi3ValueReference,
-    n_knowns: usize,
-    seed: *const fmi3Float64,
-    n_seed: usize,
-    sensitivity: *mut fmi3Float64,
-    n_sensitivity: usize,
-) -> fmi3Status {
-    let (func, seed_len, sensitivity_len) = match which {
-        Derivative::Directional => (Func3::GetDirectionalDerivative, n_knowns, n_unknowns),
-        Derivative::Adjoint => (Func3::GetAdjointDerivative, n_unknowns, n_knowns),
-    };
-    unsafe {
-        call::<M>(c, func, |i| {
-            if n_seed != seed_len || n_sensitivity != sensitivity_len {
-                return Err(format!(
-                    "nSeed = {n_seed} and nSensitivity = {n_sensitivity}, but they must be {seed_len} and {sensitivity_len} (every variable of this FMU is a scalar)"
-                )
-                .into());
-            }
-            let (unknowns, knowns) = (slice(unknowns, n_unknowns, "unknowns")?, slice(knowns, n_knowns, "knowns")?);
-            let (seed, sensitivity) =
-                (slice(seed, n_seed, "seed")?, slice_mut(sensitivity, n_sensitivity, "sensitivity")?);
-            match which {
-                Derivative::Directional => i.directional_derivative(unknowns, knowns, seed, sensitivity),
-                Derivative::Adjoint => i.adjoint_derivative(unknowns, knowns, seed, sensitivity),
-            }
-        })
-    }
-}
-
-/// # Safety
-/// As `call`; the six outputs are NULL or writable.
+/// As `ffi::call`; the six outputs are NULL or writable.
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn update_discrete_states<M: FmuModel>(
     c: fmi3Instance,
@@ -658,7 +409,7 @@ pub unsafe fn update_discrete_states<M: FmuModel>(
     next_time: *mut fmi3Float64,
 ) -> fmi3Status {
     unsafe {
-        call::<M>(c, Func3::UpdateDiscreteStates, |i| {
+        call::<M>(c, Call::UpdateDiscreteStates, |i| {
             let outputs = (
                 out(needs_update, "discreteStatesNeedUpdate")?,
                 out(terminate, "terminateSimulation")?,
@@ -679,58 +430,12 @@ pub unsafe fn update_discrete_states<M: FmuModel>(
     }
 }
 
-/// # Safety
-/// As `call`; both flags are NULL or writable.
-pub unsafe fn completed_integrator_step<M: FmuModel>(
-    c: fmi3Instance,
-    enter_event_mode: *mut fmi3Boolean,
-    terminate: *mut fmi3Boolean,
-) -> fmi3Status {
-    unsafe {
-        call::<M>(c, Func3::CompletedIntegratorStep, |i| {
-            let (enter, terminate) = (out(enter_event_mode, "enterEventMode")?, out(terminate, "terminateSimulation")?);
-            *enter = i.completed_integrator_step()?;
-            *terminate = false;
-            Ok(())
-        })
-    }
-}
-
-/// # Safety
-/// As `call`.
-pub unsafe fn set_time<M: FmuModel>(c: fmi3Instance, time: fmi3Float64) -> fmi3Status {
-    unsafe { call::<M>(c, Func3::SetTime, |i| i.set_time(time)) }
-}
-
-/// # Safety
-/// As `call`; `x` holds `nx` elements.
-pub unsafe fn set_continuous_states<M: FmuModel>(c: fmi3Instance, x: *const fmi3Float64, nx: usize) -> fmi3Status {
-    unsafe { call::<M>(c, Func3::SetContinuousStates, |i| i.set_continuous_states(slice(x, nx, "continuousStates")?)) }
-}
-
-/// # Safety
-/// As `call`; `values` holds `n` elements.
-pub unsafe fn get_state_vector<M: FmuModel>(
-    c: fmi3Instance,
-    which: StateVector,
-    values: *mut fmi3Float64,
-    n: usize,
-) -> fmi3Status {
-    let func = match which {
-        StateVector::States => Func3::GetContinuousStates,
-        StateVector::Derivatives => Func3::GetDerivatives,
-        StateVector::Nominals => Func3::GetNominals,
-        StateVector::EventIndicators => Func3::GetEventIndicators,
-    };
-    unsafe { call::<M>(c, func, |i| state_vector(i, which, values, n)) }
-}
-
 /// fmi3GetNumberOfContinuousStates or (`indicators`) fmi3GetNumberOfEventIndicators.
 ///
 /// # Safety
-/// As `call`; `n` is NULL or writable.
+/// As `ffi::call`; `n` is NULL or writable.
 pub unsafe fn get_number<M: FmuModel>(c: fmi3Instance, indicators: bool, n: *mut usize) -> fmi3Status {
-    let func = if indicators { Func3::GetNumberOfEventIndicators } else { Func3::GetNumberOfContinuousStates };
+    let func = if indicators { Call::GetNumberOfEventIndicators } else { Call::GetNumberOfContinuousStates };
     unsafe {
         call::<M>(c, func, |_| {
             *out(n, "the count")? = if indicators { M::EVENT_INDICATORS } else { M::table().states.len() };
@@ -744,7 +449,7 @@ pub unsafe fn get_number<M: FmuModel>(c: fmi3Instance, indicators: bool, n: *mut
 /// Co-Simulation holds them.
 ///
 /// # Safety
-/// As `call`; `vr` and `orders` hold `n_vr` elements and `out` `n_values`.
+/// As `ffi::call`; `vr` and `orders` hold `n_vr` elements and `out` `n_values`.
 pub unsafe fn get_output_derivatives<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -754,8 +459,10 @@ pub unsafe fn get_output_derivatives<M: FmuModel>(
     n_values: usize,
 ) -> fmi3Status {
     unsafe {
-        values::<M>(c, Func3::GetOutputDerivatives, vr, n_vr, n_values, |i, vr| {
-            let (orders, out) = (slice(orders, n_vr, "orders")?, slice_mut(out, n_values, "values")?);
+        call::<M>(c, Call::GetOutputDerivatives, |i| {
+            check_lengths(n_vr, n_values)?;
+            let vr = slice(vr, n_vr, Fmi3::VALUE_REFERENCES)?;
+            let (orders, out) = (slice(orders, n_vr, "orders")?, slice_mut(out, n_values, Fmi3::VALUES)?);
             output_derivatives(i, vr, orders, out)
         })
     }
