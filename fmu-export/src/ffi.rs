@@ -23,7 +23,9 @@ use crate::core::table::{Value, Wire};
 pub trait CSide: Version {
     type Status: Copy;
     type Sink: LogSink;
-    const OK: Self::Status;
+    /// The version's status values, by [`LogStatus`] in its order (OK, Warning, Discard,
+    /// Error, Fatal).
+    const STATUSES: [Self::Status; 5];
     /// The argument names of the array functions, as the log names them: value references,
     /// values, the continuous states, and a directional derivative's unknowns, knowns, seed
     /// and sensitivity.
@@ -34,7 +36,18 @@ pub trait CSide: Version {
     /// The function that tells the size of a serialized FMU state.
     const SERIALIZED_SIZE: &'static str;
 
-    fn status(severity: Severity) -> Self::Status;
+    fn log_status(status: LogStatus) -> Self::Status {
+        Self::STATUSES[status as usize]
+    }
+
+    fn status(severity: Severity) -> Self::Status {
+        Self::log_status(match severity {
+            Severity::Warning => LogStatus::Warning,
+            Severity::Discard => LogStatus::Discard,
+            Severity::Error => LogStatus::Error,
+            Severity::Fatal => LogStatus::Fatal,
+        })
+    }
 }
 
 /// An instance of `M` as version `C` makes it.
@@ -79,7 +92,7 @@ pub unsafe fn call<M: FmuModel, C: CSide>(
         body(inst)
     }));
     let severity = match outcome {
-        Ok(Ok(())) => return C::OK,
+        Ok(Ok(())) => return C::log_status(LogStatus::Ok),
         Ok(Err(problem)) => {
             let _ = catch_unwind(AssertUnwindSafe(|| inst.report::<C>(call, &problem)));
             problem.severity
@@ -289,24 +302,12 @@ pub unsafe fn get<M: FmuModel, C: CSide, T>(
     n_values: usize,
     unwrap: impl Fn(Value) -> Option<T>,
 ) -> C::Status {
-    unsafe { call::<M, C>(c, Call::GetValues, |i| get_into::<M, C, T>(i, wire, vr, n_vr, values, n_values, unwrap)) }
-}
-
-/// The body of [`get`], for a front end that gets some variables its own way.
-///
-/// # Safety
-/// As `get`.
-pub unsafe fn get_into<M: FmuModel, C: CSide, T>(
-    i: &mut CInstance<M, C>,
-    wire: impl Wire,
-    vr: *const u32,
-    n_vr: usize,
-    values: *mut T,
-    n_values: usize,
-    unwrap: impl Fn(Value) -> Option<T>,
-) -> FmuResult {
-    check_lengths(n_vr, n_values)?;
-    unsafe { i.get(wire, slice(vr, n_vr, C::VALUE_REFERENCES)?, slice_mut(values, n_values, C::VALUES)?, unwrap) }
+    unsafe {
+        call::<M, C>(c, Call::GetValues, |i| {
+            check_lengths(n_vr, n_values)?;
+            i.get(wire, slice(vr, n_vr, C::VALUE_REFERENCES)?, slice_mut(values, n_values, C::VALUES)?, unwrap)
+        })
+    }
 }
 
 /// The setters of every type: `wrap` makes the table value of a C value.

@@ -31,6 +31,8 @@ pub trait LogSink {
     fn intermediate_update(&self, _time: f64) {}
 }
 
+/// The status of a log line; its order is that of each version's status constants, which
+/// the C sides index by it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LogStatus {
     Ok,

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::core::logger::CATEGORIES;
 use crate::core::model::FmuModel;
-use crate::core::table::{Causality, Enumeration, Type, Value, Variability};
+use crate::core::table::{Causality, Enumeration, Type, Value, Variability, Variable};
 
 #[derive(Serialize)]
 pub(crate) struct UnitDefinitions {
@@ -59,6 +59,36 @@ struct DisplayUnit {
 }
 
 /// An Enumeration's item: `<Item>` inside 2.0's SimpleType/Enumeration and 3.0's EnumerationType.
+#[derive(Serialize)]
+pub(crate) struct VariableHead {
+    #[serde(rename = "@name")]
+    pub(crate) name: String,
+    #[serde(rename = "@valueReference")]
+    pub(crate) vr: u32,
+    #[serde(rename = "@description")]
+    pub(crate) description: &'static str,
+    #[serde(rename = "@causality")]
+    pub(crate) causality: &'static str,
+    #[serde(rename = "@variability")]
+    pub(crate) variability: &'static str,
+    #[serde(rename = "@initial", skip_serializing_if = "Option::is_none")]
+    pub(crate) initial: Option<&'static str>,
+}
+
+impl VariableHead {
+    /// The head of a variable of the table, by its own name.
+    pub(crate) fn of<K>(v: &Variable<K>) -> VariableHead {
+        VariableHead {
+            name: v.name.to_owned(),
+            vr: v.vr,
+            description: v.description,
+            causality: causality_name(v.causality),
+            variability: variability_name(v.variability),
+            initial: initial_of(v.causality),
+        }
+    }
+}
+
 #[derive(Serialize)]
 pub(crate) struct ItemXml {
     #[serde(rename = "@name")]
@@ -313,7 +343,25 @@ pub(crate) fn default_experiment<M: FmuModel>() -> DefaultExperiment {
     DefaultExperiment { start_time: real(de.start_time), stop_time: real(de.stop_time), step_size: real(de.step_size) }
 }
 
-pub(crate) fn generation_tool() -> String {
+/// What modelDescription.xml says of the model after its name and identity, alike in both
+/// versions.
+#[derive(Serialize)]
+pub(crate) struct About {
+    #[serde(rename = "@description")]
+    description: &'static str,
+    #[serde(rename = "@version")]
+    version: &'static str,
+    #[serde(rename = "@generationTool")]
+    generation_tool: String,
+    #[serde(rename = "@variableNamingConvention")]
+    naming: &'static str,
+}
+
+pub(crate) fn about<M: FmuModel>() -> About {
+    About { description: M::DESCRIPTION, version: M::VERSION, generation_tool: generation_tool(), naming: "flat" }
+}
+
+fn generation_tool() -> String {
     // TRANSITIONAL: the old crate name, so that the move can be checked byte for byte.
     format!("{} {}", "fmi2-export", env!("CARGO_PKG_VERSION"))
 }

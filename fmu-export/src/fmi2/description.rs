@@ -19,14 +19,8 @@ struct ModelDescription<'a> {
     model_name: &'static str,
     #[serde(rename = "@guid")]
     guid: &'a str,
-    #[serde(rename = "@description")]
-    description: &'static str,
-    #[serde(rename = "@version")]
-    version: &'static str,
-    #[serde(rename = "@generationTool")]
-    generation_tool: String,
-    #[serde(rename = "@variableNamingConvention")]
-    naming: &'static str,
+    #[serde(flatten)]
+    about: About,
     #[serde(rename = "@numberOfEventIndicators")]
     event_indicators: u32,
     #[serde(rename = "ModelExchange", skip_serializing_if = "Option::is_none")]
@@ -47,14 +41,18 @@ struct ModelDescription<'a> {
     model_structure: ModelStructure,
 }
 
+/// The attributes both interfaces start with.
 #[derive(Serialize)]
-struct ModelExchange {
+struct Identity {
     #[serde(rename = "@modelIdentifier")]
     model_identifier: &'static str,
     #[serde(rename = "@needsExecutionTool")]
     needs_execution_tool: bool,
-    #[serde(rename = "@completedIntegratorStepNotNeeded")]
-    completed_integrator_step_not_needed: bool,
+}
+
+/// The attributes both interfaces end with.
+#[derive(Serialize)]
+struct Capabilities {
     #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
     once_per_process: bool,
     #[serde(rename = "@canNotUseMemoryManagementFunctions")]
@@ -68,11 +66,19 @@ struct ModelExchange {
 }
 
 #[derive(Serialize)]
+struct ModelExchange {
+    #[serde(flatten)]
+    identity: Identity,
+    #[serde(rename = "@completedIntegratorStepNotNeeded")]
+    completed_integrator_step_not_needed: bool,
+    #[serde(flatten)]
+    capabilities: Capabilities,
+}
+
+#[derive(Serialize)]
 struct CoSimulation {
-    #[serde(rename = "@modelIdentifier")]
-    model_identifier: &'static str,
-    #[serde(rename = "@needsExecutionTool")]
-    needs_execution_tool: bool,
+    #[serde(flatten)]
+    identity: Identity,
     #[serde(rename = "@canHandleVariableCommunicationStepSize")]
     variable_step: bool,
     #[serde(rename = "@canInterpolateInputs")]
@@ -81,16 +87,8 @@ struct CoSimulation {
     max_output_derivative_order: u32,
     #[serde(rename = "@canRunAsynchronuously")]
     run_asynchronously: bool,
-    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
-    once_per_process: bool,
-    #[serde(rename = "@canNotUseMemoryManagementFunctions")]
-    no_memory_management: bool,
-    #[serde(rename = "@canGetAndSetFMUstate")]
-    get_set_state: bool,
-    #[serde(rename = "@canSerializeFMUstate")]
-    serialize_state: bool,
-    #[serde(rename = "@providesDirectionalDerivative")]
-    directional_derivative: bool,
+    #[serde(flatten)]
+    capabilities: Capabilities,
 }
 
 #[derive(Serialize)]
@@ -123,18 +121,8 @@ struct ModelVariables {
 
 #[derive(Serialize)]
 struct ScalarVariable {
-    #[serde(rename = "@name")]
-    name: &'static str,
-    #[serde(rename = "@valueReference")]
-    vr: u32,
-    #[serde(rename = "@description")]
-    description: &'static str,
-    #[serde(rename = "@causality")]
-    causality: &'static str,
-    #[serde(rename = "@variability")]
-    variability: &'static str,
-    #[serde(rename = "@initial", skip_serializing_if = "Option::is_none")]
-    initial: Option<&'static str>,
+    #[serde(flatten)]
+    head: VariableHead,
     #[serde(rename = "$value")]
     ty: TypeXml,
 }
@@ -204,6 +192,20 @@ fn index_of<M: FmuModel>(name: &str) -> u32 {
     position_of::<M>(name) as u32 + 1
 }
 
+fn identity<M: FmuModel>() -> Identity {
+    Identity { model_identifier: M::MODEL_IDENTIFIER, needs_execution_tool: false }
+}
+
+fn capabilities<M: FmuModel>() -> Capabilities {
+    Capabilities {
+        once_per_process: false,
+        no_memory_management: true,
+        get_set_state: true,
+        serialize_state: true,
+        directional_derivative: M::PROVIDES_DIRECTIONAL_DERIVATIVE,
+    }
+}
+
 fn simple_type(e: &'static Enumeration) -> SimpleType {
     SimpleType { name: e.name, description: e.description, enumeration: EnumerationXml { items: items(e) } }
 }
@@ -221,15 +223,7 @@ fn document<M: FmuModel>(guid: &str) -> ModelDescription<'_> {
                 attributes.derivative =
                     table.states.iter().find(|s| s.derivative == v.name).map(|s| index_of::<M>(s.state));
             }
-            ScalarVariable {
-                name: v.name,
-                vr: v.vr,
-                description: v.description,
-                causality: causality_name(v.causality),
-                variability: variability_name(v.variability),
-                initial: initial_of(v.causality),
-                ty: ty.into(),
-            }
+            ScalarVariable { head: VariableHead::of(v), ty: ty.into() }
         })
         .collect();
     let depends = |names: &[&str], keep: fn(Known) -> bool| dependencies::<M>(names, keep, index_of::<M>);
@@ -248,34 +242,21 @@ fn document<M: FmuModel>(guid: &str) -> ModelDescription<'_> {
         fmi_version: "2.0",
         model_name: M::MODEL_NAME,
         guid,
-        description: M::DESCRIPTION,
-        version: M::VERSION,
-        generation_tool: generation_tool(),
-        naming: "flat",
+        about: about::<M>(),
         event_indicators: M::EVENT_INDICATORS as u32,
-        model_exchange: has_states.then_some(ModelExchange {
-            model_identifier: M::MODEL_IDENTIFIER,
-            needs_execution_tool: false,
+        model_exchange: has_states.then(|| ModelExchange {
+            identity: identity::<M>(),
             // Needed: a validity flag changes at a step event that it raises.
             completed_integrator_step_not_needed: false,
-            once_per_process: false,
-            no_memory_management: true,
-            get_set_state: true,
-            serialize_state: true,
-            directional_derivative: M::PROVIDES_DIRECTIONAL_DERIVATIVE,
+            capabilities: capabilities::<M>(),
         }),
         co_simulation: CoSimulation {
-            model_identifier: M::MODEL_IDENTIFIER,
-            needs_execution_tool: false,
+            identity: identity::<M>(),
             variable_step: true,
             interpolate_inputs: false,
             max_output_derivative_order: 0,
             run_asynchronously: false,
-            once_per_process: false,
-            no_memory_management: true,
-            get_set_state: true,
-            serialize_state: true,
-            directional_derivative: M::PROVIDES_DIRECTIONAL_DERIVATIVE,
+            capabilities: capabilities::<M>(),
         },
         unit_definitions: unit_definitions::<M>(),
         type_definitions: (!enumerations.is_empty())

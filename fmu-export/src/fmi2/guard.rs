@@ -8,7 +8,7 @@ use std::ptr;
 
 use fmi_sys::fmi2::*;
 
-use crate::core::error::{FmuError, Severity};
+use crate::core::error::FmuError;
 use crate::core::instance::{LogSink, LogStatus};
 use crate::core::logger::Category;
 use crate::core::model::{FmuModel, Interface};
@@ -26,13 +26,7 @@ pub struct CLogger {
 impl LogSink for CLogger {
     fn log(&self, instance_name: &str, status: LogStatus, category: Category, message: &str) {
         let (name, cat, msg) = (c_text(instance_name), c_text(category.name()), c_text(message));
-        let status = match status {
-            LogStatus::Ok => fmi2Status_fmi2OK,
-            LogStatus::Warning => fmi2Status_fmi2Warning,
-            LogStatus::Discard => fmi2Status_fmi2Discard,
-            LogStatus::Error => fmi2Status_fmi2Error,
-            LogStatus::Fatal => fmi2Status_fmi2Fatal,
-        };
+        let status = Fmi2::log_status(status);
         // SAFETY: the importer gave us this callback for exactly this use; the strings live
         // until it returns. '%' was escaped by the instance, so the message is a valid format.
         unsafe { (self.callback)(self.env, name.as_ptr(), status, cat.as_ptr(), msg.as_ptr()) }
@@ -42,21 +36,13 @@ impl LogSink for CLogger {
 impl CSide for Fmi2 {
     type Status = fmi2Status;
     type Sink = CLogger;
-    const OK: fmi2Status = fmi2Status_fmi2OK;
+    const STATUSES: [fmi2Status; 5] =
+        [fmi2Status_fmi2OK, fmi2Status_fmi2Warning, fmi2Status_fmi2Discard, fmi2Status_fmi2Error, fmi2Status_fmi2Fatal];
     const VALUE_REFERENCES: &'static str = "vr";
     const VALUES: &'static str = "value";
     const CONTINUOUS_STATES: &'static str = "x";
     const DERIVATIVE_ARRAYS: [&'static str; 4] = ["vUnknown_ref", "vKnown_ref", "dvKnown", "dvUnknown"];
     const SERIALIZED_SIZE: &'static str = "fmi2SerializedFMUstateSize";
-
-    fn status(severity: Severity) -> fmi2Status {
-        match severity {
-            Severity::Warning => fmi2Status_fmi2Warning,
-            Severity::Discard => fmi2Status_fmi2Discard,
-            Severity::Error => fmi2Status_fmi2Error,
-            Severity::Fatal => fmi2Status_fmi2Fatal,
-        }
-    }
 }
 
 /// `ffi::call` for 2.0.

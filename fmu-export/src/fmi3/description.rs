@@ -20,14 +20,8 @@ struct ModelDescription3 {
     model_name: &'static str,
     #[serde(rename = "@instantiationToken")]
     token: &'static str,
-    #[serde(rename = "@description")]
-    description: &'static str,
-    #[serde(rename = "@version")]
-    version: &'static str,
-    #[serde(rename = "@generationTool")]
-    generation_tool: String,
-    #[serde(rename = "@variableNamingConvention")]
-    naming: &'static str,
+    #[serde(flatten)]
+    about: About,
     #[serde(rename = "ModelExchange", skip_serializing_if = "Option::is_none")]
     model_exchange: Option<ModelExchange3>,
     #[serde(rename = "CoSimulation")]
@@ -108,22 +102,6 @@ struct ModelVariables3 {
 }
 
 #[derive(Serialize)]
-struct Head {
-    #[serde(rename = "@name")]
-    name: String,
-    #[serde(rename = "@valueReference")]
-    vr: u32,
-    #[serde(rename = "@description")]
-    description: &'static str,
-    #[serde(rename = "@causality")]
-    causality: &'static str,
-    #[serde(rename = "@variability")]
-    variability: &'static str,
-    #[serde(rename = "@initial", skip_serializing_if = "Option::is_none")]
-    initial: Option<&'static str>,
-}
-
-#[derive(Serialize)]
 struct StartXml {
     #[serde(rename = "@value")]
     value: String,
@@ -133,32 +111,32 @@ struct StartXml {
 enum Variable3 {
     Float64 {
         #[serde(flatten)]
-        head: Head,
+        head: VariableHead,
         #[serde(flatten)]
         attributes: RealAttributes,
     },
     Int32 {
         #[serde(flatten)]
-        head: Head,
+        head: VariableHead,
         #[serde(flatten)]
         attributes: IntegerAttributes,
     },
     Boolean {
         #[serde(flatten)]
-        head: Head,
+        head: VariableHead,
         #[serde(flatten)]
         attributes: BooleanAttributes,
     },
     /// A String's start value is an element in FMI 3.0 (strings may be arrays).
     String {
         #[serde(flatten)]
-        head: Head,
+        head: VariableHead,
         #[serde(rename = "Start", skip_serializing_if = "Option::is_none")]
         start: Option<StartXml>,
     },
     Enumeration {
         #[serde(flatten)]
-        head: Head,
+        head: VariableHead,
         #[serde(flatten)]
         attributes: EnumerationAttributes,
     },
@@ -224,14 +202,7 @@ fn vr_after<M: FmuModel>() -> u32 {
 }
 
 fn variable<M: FmuModel>(v: &crate::core::table::Variable<M::Key>, start: Option<Value>) -> Variable3 {
-    let head = Head {
-        name: v.name.to_owned(),
-        vr: v.vr,
-        description: v.description,
-        causality: causality_name(v.causality),
-        variability: variability_name(v.variability),
-        initial: initial_of(v.causality),
-    };
+    let head = VariableHead::of(v);
     match typed(&v.ty, start, v.name) {
         Typed::Real(mut attributes) => {
             attributes.derivative =
@@ -260,7 +231,7 @@ fn document<M: FmuModel>() -> ModelDescription3 {
     variables.insert(
         0,
         Variable3::Float64 {
-            head: Head {
+            head: VariableHead {
                 name: "time".to_owned(),
                 vr: time_vr,
                 description: "Simulation time",
@@ -275,7 +246,7 @@ fn document<M: FmuModel>() -> ModelDescription3 {
         },
     );
     variables.extend(event_indicator_vrs::<M>().enumerate().map(|(i, vr)| Variable3::Float64 {
-        head: Head {
+        head: VariableHead {
             name: format!("eventIndicator[{}]", i + 1),
             vr,
             description:
@@ -322,10 +293,7 @@ fn document<M: FmuModel>() -> ModelDescription3 {
         fmi_version: "3.0",
         model_name: M::MODEL_NAME,
         token: token::<M>(),
-        description: M::DESCRIPTION,
-        version: M::VERSION,
-        generation_tool: generation_tool(),
-        naming: "flat",
+        about: about::<M>(),
         model_exchange: has_states.then(|| ModelExchange3 { common: common(), needs_completed_integrator_step: true }),
         co_simulation: CoSimulation3 {
             common: common(),

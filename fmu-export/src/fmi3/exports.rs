@@ -111,51 +111,11 @@ macro_rules! export_fmu3 {
             }
 
             /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetFloat32`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetFloat32(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3Float32, _nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetFloat32"), "this FMU has no Float32 variables") }
-            }
-
-            /// # Safety
             /// The caller honours the FMI 3.0 contract of `fmi3GetFloat64`.
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetFloat64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Float64, nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe { $crate::fmi3::guard::get::<M, fmi3Float64>(instance, $crate::fmi3::guard::Wire3::Float64, valueReferences, nValueReferences, values, nValues, |v| match v { $crate::Value::Real(x) => Some(x), _ => None }) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetInt8`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetInt8(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3Int8, _nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetInt8"), "this FMU has no Int8 variables") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetUInt8`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetUInt8(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3UInt8, _nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetUInt8"), "this FMU has no UInt8 variables") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetInt16`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetInt16(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3Int16, _nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetInt16"), "this FMU has no Int16 variables") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetUInt16`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetUInt16(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3UInt16, _nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetUInt16"), "this FMU has no UInt16 variables") }
             }
 
             /// # Safety
@@ -167,27 +127,11 @@ macro_rules! export_fmu3 {
             }
 
             /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetUInt32`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetUInt32(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3UInt32, _nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetUInt32"), "this FMU has no UInt32 variables") }
-            }
-
-            /// # Safety
             /// The caller honours the FMI 3.0 contract of `fmi3GetInt64`.
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3GetInt64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Int64, nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe { $crate::fmi3::guard::get::<M, fmi3Int64>(instance, $crate::fmi3::guard::Wire3::Int64, valueReferences, nValueReferences, values, nValues, |v| match v { $crate::Value::Integer(i) => Some(i as fmi3Int64), _ => None }) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetUInt64`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetUInt64(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3UInt64, _nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetUInt64"), "this FMU has no UInt64 variables") }
             }
 
             /// # Safety
@@ -207,67 +151,11 @@ macro_rules! export_fmu3 {
             }
 
             /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetBinary`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetBinary(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _valueSizes: *mut usize, _values: *mut fmi3Binary, _nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetBinary"), "this FMU has no Binary variables") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetClock`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetClock(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3Clock) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetClock"), "this FMU has no clocks") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetFloat32`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetFloat32(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3Float32, _nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetFloat32"), "this FMU has no Float32 variables") }
-            }
-
-            /// # Safety
             /// The caller honours the FMI 3.0 contract of `fmi3SetFloat64`.
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetFloat64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Float64, nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe { $crate::ffi::set::<M, V, fmi3Float64>(instance, $crate::fmi3::guard::Wire3::Float64, valueReferences, nValueReferences, values, nValues, |x| Ok($crate::Value::Real(x))) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetInt8`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetInt8(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3Int8, _nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetInt8"), "this FMU has no Int8 variables") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetUInt8`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetUInt8(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3UInt8, _nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetUInt8"), "this FMU has no UInt8 variables") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetInt16`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetInt16(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3Int16, _nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetInt16"), "this FMU has no Int16 variables") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetUInt16`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetUInt16(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3UInt16, _nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetUInt16"), "this FMU has no UInt16 variables") }
             }
 
             /// # Safety
@@ -279,27 +167,11 @@ macro_rules! export_fmu3 {
             }
 
             /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetUInt32`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetUInt32(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3UInt32, _nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetUInt32"), "this FMU has no UInt32 variables") }
-            }
-
-            /// # Safety
             /// The caller honours the FMI 3.0 contract of `fmi3SetInt64`.
             #[cfg_attr(feature = "fmi3", no_mangle)]
             pub unsafe extern "C" fn fmi3SetInt64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Int64, nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe { $crate::ffi::set::<M, V, fmi3Int64>(instance, $crate::fmi3::guard::Wire3::Int64, valueReferences, nValueReferences, values, nValues, $crate::fmi3::guard::enumeration_value) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetUInt64`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetUInt64(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3UInt64, _nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetUInt64"), "this FMU has no UInt64 variables") }
             }
 
             /// # Safety
@@ -316,38 +188,6 @@ macro_rules! export_fmu3 {
             pub unsafe extern "C" fn fmi3SetString(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3String, nValues: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe { $crate::ffi::set_string::<M, V>(instance, $crate::fmi3::guard::Wire3::String, valueReferences, nValueReferences, values, nValues) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetBinary`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetBinary(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _valueSizes: *const usize, _values: *const fmi3Binary, _nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetBinary"), "this FMU has no Binary variables") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetClock`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetClock(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3Clock) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetClock"), "this FMU has no clocks") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetNumberOfVariableDependencies`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(instance: fmi3Instance, _valueReference: fmi3ValueReference, _nDependencies: *mut usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetNumberOfVariableDependencies"), "the dependencies are those of ModelStructure in modelDescription.xml (providesPerElementDependencies is false)") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetVariableDependencies`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetVariableDependencies(instance: fmi3Instance, _dependent: fmi3ValueReference, _elementIndicesOfDependent: *mut usize, _independents: *mut fmi3ValueReference, _elementIndicesOfIndependents: *mut usize, _dependencyKinds: *mut fmi3DependencyKind, _nDependencies: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetVariableDependencies"), "the dependencies are those of ModelStructure in modelDescription.xml (providesPerElementDependencies is false)") }
             }
 
             /// # Safety
@@ -412,94 +252,6 @@ macro_rules! export_fmu3 {
             pub unsafe extern "C" fn fmi3GetAdjointDerivative(instance: fmi3Instance, unknowns: *const fmi3ValueReference, nUnknowns: usize, knowns: *const fmi3ValueReference, nKnowns: usize, seed: *const fmi3Float64, nSeed: usize, sensitivity: *mut fmi3Float64, nSensitivity: usize) -> fmi3Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe { $crate::ffi::get_derivative::<M, V>(instance, $crate::ffi::Derivative::Adjoint, unknowns, knowns, seed, sensitivity, $crate::ffi::DerivativeLengths { unknowns: nUnknowns, knowns: nKnowns, seed: nSeed, sensitivity: nSensitivity }) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3EnterConfigurationMode`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3EnterConfigurationMode(instance: fmi3Instance) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3EnterConfigurationMode"), "this FMU has no structural parameters") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3ExitConfigurationMode`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3ExitConfigurationMode(instance: fmi3Instance) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3ExitConfigurationMode"), "this FMU has no structural parameters") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetIntervalDecimal`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetIntervalDecimal(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _intervals: *mut fmi3Float64, _qualifiers: *mut fmi3IntervalQualifier) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetIntervalDecimal"), "this FMU has no clocks") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetIntervalFraction`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetIntervalFraction(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _counters: *mut fmi3UInt64, _resolutions: *mut fmi3UInt64, _qualifiers: *mut fmi3IntervalQualifier) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetIntervalFraction"), "this FMU has no clocks") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetShiftDecimal`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetShiftDecimal(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _shifts: *mut fmi3Float64) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetShiftDecimal"), "this FMU has no clocks") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetShiftFraction`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetShiftFraction(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _counters: *mut fmi3UInt64, _resolutions: *mut fmi3UInt64) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3GetShiftFraction"), "this FMU has no clocks") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetIntervalDecimal`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetIntervalDecimal(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _intervals: *const fmi3Float64) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetIntervalDecimal"), "this FMU has no clocks") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetIntervalFraction`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetIntervalFraction(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _counters: *const fmi3UInt64, _resolutions: *const fmi3UInt64) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetIntervalFraction"), "this FMU has no clocks") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetShiftDecimal`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetShiftDecimal(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _shifts: *const fmi3Float64) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetShiftDecimal"), "this FMU has no clocks") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetShiftFraction`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetShiftFraction(instance: fmi3Instance, _valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _counters: *const fmi3UInt64, _resolutions: *const fmi3UInt64) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3SetShiftFraction"), "this FMU has no clocks") }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3EvaluateDiscreteStates`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(instance: fmi3Instance) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3EvaluateDiscreteStates"), "providesEvaluateDiscreteStates is false") }
             }
 
             /// # Safety
@@ -614,12 +366,40 @@ macro_rules! export_fmu3 {
                 unsafe { $crate::fmi3::guard::do_step::<M>(instance, currentCommunicationPoint, communicationStepSize, eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime) }
             }
 
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3ActivateModelPartition`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3ActivateModelPartition(instance: fmi3Instance, _clockReference: fmi3ValueReference, _activationTime: fmi3Float64) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused("fmi3ActivateModelPartition"), "this FMU has no Scheduled Execution interface") }
+            // The functions of what this FMU does not have: each refuses, and says why.
+            $crate::refuse_fmi3! {
+                fmi3GetFloat32(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3Float32, _nValues: usize) "this FMU has no Float32 variables";
+                fmi3GetInt8(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3Int8, _nValues: usize) "this FMU has no Int8 variables";
+                fmi3GetUInt8(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3UInt8, _nValues: usize) "this FMU has no UInt8 variables";
+                fmi3GetInt16(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3Int16, _nValues: usize) "this FMU has no Int16 variables";
+                fmi3GetUInt16(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3UInt16, _nValues: usize) "this FMU has no UInt16 variables";
+                fmi3GetUInt32(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3UInt32, _nValues: usize) "this FMU has no UInt32 variables";
+                fmi3GetUInt64(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3UInt64, _nValues: usize) "this FMU has no UInt64 variables";
+                fmi3GetBinary(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _valueSizes: *mut usize, _values: *mut fmi3Binary, _nValues: usize) "this FMU has no Binary variables";
+                fmi3GetClock(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *mut fmi3Clock) "this FMU has no clocks";
+                fmi3SetFloat32(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3Float32, _nValues: usize) "this FMU has no Float32 variables";
+                fmi3SetInt8(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3Int8, _nValues: usize) "this FMU has no Int8 variables";
+                fmi3SetUInt8(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3UInt8, _nValues: usize) "this FMU has no UInt8 variables";
+                fmi3SetInt16(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3Int16, _nValues: usize) "this FMU has no Int16 variables";
+                fmi3SetUInt16(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3UInt16, _nValues: usize) "this FMU has no UInt16 variables";
+                fmi3SetUInt32(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3UInt32, _nValues: usize) "this FMU has no UInt32 variables";
+                fmi3SetUInt64(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3UInt64, _nValues: usize) "this FMU has no UInt64 variables";
+                fmi3SetBinary(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _valueSizes: *const usize, _values: *const fmi3Binary, _nValues: usize) "this FMU has no Binary variables";
+                fmi3SetClock(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _values: *const fmi3Clock) "this FMU has no clocks";
+                fmi3GetNumberOfVariableDependencies(_valueReference: fmi3ValueReference, _nDependencies: *mut usize) "the dependencies are those of ModelStructure in modelDescription.xml (providesPerElementDependencies is false)";
+                fmi3GetVariableDependencies(_dependent: fmi3ValueReference, _elementIndicesOfDependent: *mut usize, _independents: *mut fmi3ValueReference, _elementIndicesOfIndependents: *mut usize, _dependencyKinds: *mut fmi3DependencyKind, _nDependencies: usize) "the dependencies are those of ModelStructure in modelDescription.xml (providesPerElementDependencies is false)";
+                fmi3EnterConfigurationMode() "this FMU has no structural parameters";
+                fmi3ExitConfigurationMode() "this FMU has no structural parameters";
+                fmi3GetIntervalDecimal(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _intervals: *mut fmi3Float64, _qualifiers: *mut fmi3IntervalQualifier) "this FMU has no clocks";
+                fmi3GetIntervalFraction(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _counters: *mut fmi3UInt64, _resolutions: *mut fmi3UInt64, _qualifiers: *mut fmi3IntervalQualifier) "this FMU has no clocks";
+                fmi3GetShiftDecimal(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _shifts: *mut fmi3Float64) "this FMU has no clocks";
+                fmi3GetShiftFraction(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _counters: *mut fmi3UInt64, _resolutions: *mut fmi3UInt64) "this FMU has no clocks";
+                fmi3SetIntervalDecimal(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _intervals: *const fmi3Float64) "this FMU has no clocks";
+                fmi3SetIntervalFraction(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _counters: *const fmi3UInt64, _resolutions: *const fmi3UInt64) "this FMU has no clocks";
+                fmi3SetShiftDecimal(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _shifts: *const fmi3Float64) "this FMU has no clocks";
+                fmi3SetShiftFraction(_valueReferences: *const fmi3ValueReference, _nValueReferences: usize, _counters: *const fmi3UInt64, _resolutions: *const fmi3UInt64) "this FMU has no clocks";
+                fmi3EvaluateDiscreteStates() "providesEvaluateDiscreteStates is false";
+                fmi3ActivateModelPartition(_clockReference: fmi3ValueReference, _activationTime: fmi3Float64) "this FMU has no Scheduled Execution interface";
             }
 
             /// Every function above, with the exact type of the standard's header (checked
@@ -702,5 +482,23 @@ macro_rules! export_fmu3 {
                 activate_model_partition: Some(fmi3ActivateModelPartition),
             };
         }
+    };
+}
+
+/// The FMI 3.0 functions an FMU of this layer has but refuses, each with its reason: written
+/// by `export_fmu3!` in its module, where `M` and `V` are the model and the version.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! refuse_fmi3 {
+    ($($name:ident($($arg:ident: $ty:ty),*) $why:literal;)*) => {
+        $(
+            /// # Safety
+            /// The caller honours the FMI 3.0 contract of the function of this name.
+            #[cfg_attr(feature = "fmi3", no_mangle)]
+            pub unsafe extern "C" fn $name(instance: fmi3Instance, $($arg: $ty),*) -> fmi3Status {
+                // SAFETY: the same contract, passed on unchanged.
+                unsafe { $crate::ffi::refused::<M, V>(instance, $crate::core::phase::Call::Refused(stringify!($name)), $why) }
+            }
+        )*
     };
 }

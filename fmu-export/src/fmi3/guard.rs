@@ -17,7 +17,7 @@ use crate::core::logger::Category;
 use crate::core::model::{output_derivative_order, FmuModel, Interface};
 use crate::core::phase::{Call, Phase};
 use crate::core::table::{Type, Value, Wire};
-use crate::ffi::{c_text, check_lengths, get_into, out, slice, slice_mut, text, CInstance, CSide, Request};
+use crate::ffi::{c_text, check_lengths, out, slice, slice_mut, text, CInstance, CSide, Request};
 use crate::fmi3::phase::Fmi3;
 
 /// The importer's logger, its intermediate-update callback (Co-Simulation, if it gave one)
@@ -35,13 +35,7 @@ impl LogSink for CLogger3 {
 
     fn log(&self, _instance_name: &str, status: LogStatus, category: Category, message: &str) {
         let (cat, msg) = (c_text(category.name()), c_text(message));
-        let status = match status {
-            LogStatus::Ok => fmi3Status_fmi3OK,
-            LogStatus::Warning => fmi3Status_fmi3Warning,
-            LogStatus::Discard => fmi3Status_fmi3Discard,
-            LogStatus::Error => fmi3Status_fmi3Error,
-            LogStatus::Fatal => fmi3Status_fmi3Fatal,
-        };
+        let status = Fmi3::log_status(status);
         // SAFETY: the importer gave us this callback for exactly this use; the strings live
         // until it returns.
         unsafe { (self.callback)(self.env, status, cat.as_ptr(), msg.as_ptr()) }
@@ -65,21 +59,13 @@ impl LogSink for CLogger3 {
 impl CSide for Fmi3 {
     type Status = fmi3Status;
     type Sink = CLogger3;
-    const OK: fmi3Status = fmi3Status_fmi3OK;
+    const STATUSES: [fmi3Status; 5] =
+        [fmi3Status_fmi3OK, fmi3Status_fmi3Warning, fmi3Status_fmi3Discard, fmi3Status_fmi3Error, fmi3Status_fmi3Fatal];
     const VALUE_REFERENCES: &'static str = "valueReferences";
     const VALUES: &'static str = "values";
     const CONTINUOUS_STATES: &'static str = "continuousStates";
     const DERIVATIVE_ARRAYS: [&'static str; 4] = ["unknowns", "knowns", "seed", "sensitivity"];
     const SERIALIZED_SIZE: &'static str = "fmi3SerializedFMUStateSize";
-
-    fn status(severity: Severity) -> fmi3Status {
-        match severity {
-            Severity::Warning => fmi3Status_fmi3Warning,
-            Severity::Discard => fmi3Status_fmi3Discard,
-            Severity::Error => fmi3Status_fmi3Error,
-            Severity::Fatal => fmi3Status_fmi3Fatal,
-        }
-    }
 }
 
 type CInstance3<M> = CInstance<M, Fmi3>;
@@ -142,7 +128,6 @@ pub fn version() -> *const std::ffi::c_char {
 /// Every pointer is NULL or valid as the fmi3InstantiateXXX contract says.
 #[allow(clippy::too_many_arguments)]
 unsafe fn instantiate<M: FmuModel>(
-    function: &str,
     interface: Interface,
     name: fmi3String,
     token: fmi3String,
@@ -156,6 +141,10 @@ unsafe fn instantiate<M: FmuModel>(
     // Without a logger there is no one to tell why we refuse, nor to tell anything later.
     let Some(callback) = log else { return ptr::null_mut() };
     let logger = CLogger3 { env, callback, intermediate_update };
+    let function = match interface {
+        Interface::ModelExchange => "fmi3InstantiateModelExchange",
+        Interface::CoSimulation => "fmi3InstantiateCoSimulation",
+    };
     let request =
         Request { function, interface: Ok(interface), token, token_name: "instantiationToken", logging_on, refusal };
     // FMI 3.0 passes the resources folder as a native path, not a URI; NULL means none.
@@ -178,20 +167,7 @@ pub unsafe fn instantiate_model_exchange<M: FmuModel>(
     env: fmi3InstanceEnvironment,
     log: fmi3LogMessageCallback,
 ) -> fmi3Instance {
-    unsafe {
-        instantiate::<M>(
-            "fmi3InstantiateModelExchange",
-            Interface::ModelExchange,
-            name,
-            token,
-            resource_path,
-            logging_on,
-            env,
-            log,
-            None,
-            None,
-        )
-    }
+    unsafe { instantiate::<M>(Interface::ModelExchange, name, token, resource_path, logging_on, env, log, None, None) }
 }
 
 /// # Safety
@@ -222,18 +198,8 @@ pub unsafe fn instantiate_co_simulation<M: FmuModel>(
         None
     };
     unsafe {
-        instantiate::<M>(
-            "fmi3InstantiateCoSimulation",
-            Interface::CoSimulation,
-            name,
-            token,
-            resource_path,
-            logging_on,
-            env,
-            log,
-            intermediate_update,
-            refusal,
-        )
+        let update = intermediate_update;
+        instantiate::<M>(Interface::CoSimulation, name, token, resource_path, logging_on, env, log, update, refusal)
     }
 }
 
@@ -305,15 +271,12 @@ pub unsafe fn get<M: FmuModel, T>(
 ) -> fmi3Status {
     unsafe {
         call::<M>(c, Call::GetValues, |i| {
-            if wire == Wire3::Float64
-                && n_vr == n_values
-                && slice(vr, n_vr, Fmi3::VALUE_REFERENCES)?.iter().any(|&r| is_beyond_table::<M>(r))
-            {
-                let (vr, values) =
-                    (slice(vr, n_vr, Fmi3::VALUE_REFERENCES)?, slice_mut(values, n_values, Fmi3::VALUES)?);
+            check_lengths(n_vr, n_values)?;
+            let (vr, values) = (slice(vr, n_vr, Fmi3::VALUE_REFERENCES)?, slice_mut(values, n_values, Fmi3::VALUES)?);
+            if wire == Wire3::Float64 && vr.iter().any(|&r| is_beyond_table::<M>(r)) {
                 get_with_time_and_indicators(i, vr, values, unwrap)
             } else {
-                get_into::<M, Fmi3, T>(i, wire, vr, n_vr, values, n_values, unwrap)
+                i.get(wire, vr, values, unwrap)
             }
         })
     }
