@@ -12,8 +12,9 @@ from pathlib import Path
 
 import pytest
 
+ROOT = Path(__file__).resolve().parents[2]
 # The FMU driver and the measurements live in the demonstration's library, demo/chassis_demo.
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "demo"))
+sys.path.insert(0, str(ROOT / "demo"))
 
 import reference  # noqa: E402
 from cases import CONFIGURATIONS  # noqa: E402
@@ -24,36 +25,31 @@ class FmuMissing(Exception):
     """The FMU under test does not exist."""
 
 
+def _existing_fmu(path: Path, what: str, remedy: str) -> Path:
+    if not path.is_file():
+        raise FmuMissing(f"{what} not found at {path}: {remedy}")
+    return path
+
+
+def _companion_fmu(env: str, model: str, remedy: str) -> Path:
+    return _existing_fmu(Path(os.environ.get(env, ROOT / "fmus" / f"{model}.fmu")), f"{model} FMU", remedy)
+
+
 @pytest.fixture(scope="session")
 def fmu_file():
-    path = fmu_path()
-    if not path.is_file():
-        raise FmuMissing(
-            f"FMU not found at {path}: run `cargo xtask fmu` from the repository root first "
-            "(or set FMU_PATH to the FMU to test)."
-        )
-    return path
+    remedy = "run `cargo xtask fmu` from the repository root first (or set FMU_PATH to the FMU to test)."
+    return _existing_fmu(fmu_path(), "FMU", remedy)
 
 
 @pytest.fixture(scope="session")
 def steering_fmu_file():
-    path = Path(os.environ.get("STEERING_FMU_PATH", Path(__file__).resolve().parents[2] / "fmus" / "SteeringGenerator.fmu"))
-    if not path.is_file():
-        raise FmuMissing(
-            f"SteeringGenerator FMU not found at {path}: build it first (ssp/README.md says how), "
-            "or set STEERING_FMU_PATH to it."
-        )
-    return path
+    return _companion_fmu("STEERING_FMU_PATH", "SteeringGenerator",
+                          "build it first (ssp/README.md says how), or set STEERING_FMU_PATH to it.")
 
 
 @pytest.fixture(scope="session")
 def driver_fmu_file():
-    path = Path(os.environ.get("DRIVER_FMU_PATH", Path(__file__).resolve().parents[2] / "fmus" / "PathFollower.fmu"))
-    if not path.is_file():
-        raise FmuMissing(
-            f"PathFollower FMU not found at {path}: run `cargo xtask fmu` first, or set DRIVER_FMU_PATH to it."
-        )
-    return path
+    return _companion_fmu("DRIVER_FMU_PATH", "PathFollower", "run `cargo xtask fmu` first, or set DRIVER_FMU_PATH to it.")
 
 
 @pytest.hookimpl(hookwrapper=True)
