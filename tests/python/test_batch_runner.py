@@ -11,8 +11,6 @@ rows through both engines, bad input, and a second FMU (the workspace's steering
 from __future__ import annotations
 
 import math
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,7 +19,6 @@ from fmpy.fmi2 import FMU2Slave
 
 import fmi_batch_runner
 from cases import CONFIGURATIONS, manoeuvre
-from conftest import FmuMissing
 from chassis_demo import iso7401, step_steer, sweep
 from chassis_demo.paper import DEG
 
@@ -250,16 +247,6 @@ def test_native_batches_are_larger():
     assert sweep.auto_batch_size(2000, 2, ("pack", "step"), engine="fmpy") == 17
     with pytest.raises(ValueError, match="engine"):
         sweep.new_worker("matlab", b"")
-
-
-
-@pytest.fixture
-def steering_fmu_file() -> Path:
-    path = Path(os.environ.get("STEERING_FMU_PATH", Path(__file__).resolve().parents[2] / "fmus" / "SteeringGenerator.fmu"))
-    if not path.is_file():
-        raise FmuMissing(f"SteeringGenerator FMU not found at {path}: run `cargo xtask fmu` first "
-                         "(or set STEERING_FMU_PATH to it).")
-    return path
 
 
 def test_another_fmu_bit_identical_to_fmpy(steering_fmu_file, tmp_path):

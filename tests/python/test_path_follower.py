@@ -8,7 +8,6 @@ FMU: $DRIVER_FMU_PATH, default fmus/PathFollower.fmu (built by `cargo xtask fmu`
 from __future__ import annotations
 
 import math
-import os
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +20,6 @@ from fmpy.fmi2 import fmi2Error
 from fmpy.validation import validate_fmu
 
 from chassis_demo.driver import _LOG_SINKS, CALLBACKS, ChassisFmu
-from conftest import FmuMissing
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 V = 100.0 / 3.6
@@ -30,14 +28,6 @@ PREVIEW_TIME, PREVIEW_MIN, STEERING_WEIGHT, LQ_STEP = 4.0, 1.0, 0.1334, 0.02
 RATIO, RATE_MAX, LAG = 16.9, math.radians(800.0), 0.1
 # The driver's internal model: the fixed chassis's nominal linear values (docs/model-spec.md).
 M, IZ, A, B, CAF, CAR = 1570.0, 2230.0, 1.25, 1.31, 124896.0, 197736.0
-
-
-@pytest.fixture(scope="session")
-def driver_fmu_file() -> Path:
-    path = Path(os.environ.get("DRIVER_FMU_PATH", REPO_ROOT / "fmus" / "PathFollower.fmu"))
-    if not path.is_file():
-        raise FmuMissing(f"PathFollower FMU not found at {path}: run `cargo xtask fmu` (or set DRIVER_FMU_PATH).")
-    return path
 
 
 @pytest.fixture(scope="session")
