@@ -24,24 +24,14 @@ def _path(env: str, default: str) -> Path:
     return path
 
 
-@pytest.fixture(scope="module")
-def chassis3():
-    return _path("FMU3_PATH", "fmus/fmi3/OscillatablePackChassis.fmu")
+def _fmu_fixture(env: str, default: str):
+    return pytest.fixture(scope="module")(lambda: _path(env, default))
 
 
-@pytest.fixture(scope="module")
-def chassis2():
-    return _path("FMU_PATH", "fmus/OscillatablePackChassis.fmu")
-
-
-@pytest.fixture(scope="module")
-def steering3():
-    return _path("STEERING_FMU3_PATH", "fmus/fmi3/SteeringGenerator.fmu")
-
-
-@pytest.fixture(scope="module")
-def steering2():
-    return _path("STEERING_FMU_PATH", "fmus/SteeringGenerator.fmu")
+chassis3 = _fmu_fixture("FMU3_PATH", "fmus/fmi3/OscillatablePackChassis.fmu")
+chassis2 = _fmu_fixture("FMU_PATH", "fmus/OscillatablePackChassis.fmu")
+steering3 = _fmu_fixture("STEERING_FMU3_PATH", "fmus/fmi3/SteeringGenerator.fmu")
+steering2 = _fmu_fixture("STEERING_FMU_PATH", "fmus/SteeringGenerator.fmu")
 
 
 def test_fmpy_validates_both_fmi3_fmus_with_no_problem(chassis3, steering3):
@@ -49,7 +39,7 @@ def test_fmpy_validates_both_fmi3_fmus_with_no_problem(chassis3, steering3):
         assert validate_fmu(str(fmu)) == [], fmu
 
 
-def test_the_fmi3_description_declares_what_the_binary_offers(chassis3):
+def test_the_fmi3_description_declares_what_the_binary_offers(chassis2, chassis3):
     md = read_model_description(str(chassis3))
     assert md.fmiVersion == "3.0"
     assert md.coSimulation is not None and md.modelExchange is not None
@@ -71,7 +61,7 @@ def test_the_fmi3_description_declares_what_the_binary_offers(chassis3):
     assert by_name["packStrokeExceeded"].type == "Boolean"
     assert len(md.derivatives) == 10 and len(md.eventIndicators) == 2
     # The same model: the token is the 2.0 FMU's GUID.
-    assert md.instantiationToken == read_model_description(str(_path("FMU_PATH", "fmus/OscillatablePackChassis.fmu"))).guid
+    assert md.instantiationToken == read_model_description(str(chassis2)).guid
 
 
 def _steer_input(stop: float) -> np.ndarray:
@@ -83,20 +73,19 @@ def _steer_input(stop: float) -> np.ndarray:
 OUTPUTS = ["yawRate", "packAngle", "ay", "sideslip", "vy", "FyFront", "FyRear", "x", "y", "yaw"]
 
 
+def _on_each(fmus, **experiment) -> list:
+    """One experiment on each FMU: the runs differ only in the FMU (its FMI version)."""
+    return [simulate_fmu(str(fmu), **experiment) for fmu in fmus]
+
+
+def _steered_on_each(fmus, dynamics: int, stop: float, **interface) -> list:
+    return _on_each(fmus, stop_time=stop, output_interval=0.01, input=_steer_input(stop),
+                    start_values={"dynamics": dynamics, "vx": 25.0}, output=OUTPUTS, **interface)
+
+
 @pytest.mark.parametrize("dynamics", [1, 2], ids=["linear", "nonlinear"])
 def test_co_simulation_outputs_are_bit_identical_to_the_fmi2_fmu(chassis2, chassis3, dynamics):
-    runs = [
-        simulate_fmu(
-            str(fmu),
-            fmi_type="CoSimulation",
-            stop_time=4.0,
-            output_interval=0.01,
-            input=_steer_input(4.0),
-            start_values={"dynamics": dynamics, "vx": 25.0},
-            output=OUTPUTS,
-        )
-        for fmu in (chassis2, chassis3)
-    ]
+    runs = _steered_on_each((chassis2, chassis3), dynamics, 4.0, fmi_type="CoSimulation")
     for name in OUTPUTS:
         assert np.array_equal(runs[0][name], runs[1][name]), name
     assert np.max(np.abs(runs[0]["yawRate"])) > 0.05, "the car turned"
@@ -104,20 +93,8 @@ def test_co_simulation_outputs_are_bit_identical_to_the_fmi2_fmu(chassis2, chass
 
 @pytest.mark.parametrize("dynamics", [1, 2], ids=["linear", "nonlinear"])
 def test_model_exchange_agrees_with_the_fmi2_fmu_under_the_same_solver(chassis2, chassis3, dynamics):
-    runs = [
-        simulate_fmu(
-            str(fmu),
-            fmi_type="ModelExchange",
-            solver="CVode",
-            relative_tolerance=1e-8,
-            stop_time=3.0,
-            output_interval=0.01,
-            input=_steer_input(3.0),
-            start_values={"dynamics": dynamics, "vx": 25.0},
-            output=OUTPUTS,
-        )
-        for fmu in (chassis2, chassis3)
-    ]
+    runs = _steered_on_each((chassis2, chassis3), dynamics, 3.0, fmi_type="ModelExchange", solver="CVode",
+                            relative_tolerance=1e-8)
     for name in OUTPUTS:
         scale = max(np.max(np.abs(runs[0][name])), 1e-12)
         assert np.max(np.abs(runs[0][name] - runs[1][name])) <= 1e-9 * scale, name
@@ -140,11 +117,8 @@ def test_co_simulation_against_model_exchange_of_the_fmi3_fmu(chassis3):
 
 def test_steering_generator_outputs_are_bit_identical_to_the_fmi2_fmu(steering2, steering3):
     start = {"sineAmplitude": 0.05, "sineFrequency": 0.7, "stepAmplitude": 0.01}
-    runs = [
-        simulate_fmu(str(fmu), fmi_type="CoSimulation", stop_time=5.0, output_interval=0.001,
-                     start_values=start, output=["delta"])
-        for fmu in (steering2, steering3)
-    ]
+    runs = _on_each((steering2, steering3), fmi_type="CoSimulation", stop_time=5.0, output_interval=0.001,
+                    start_values=start, output=["delta"])
     assert np.array_equal(runs[0]["delta"], runs[1]["delta"])
     t = runs[1]["time"]
     after = t >= 0.5
