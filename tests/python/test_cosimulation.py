@@ -359,43 +359,34 @@ def test_generator_starts_from_the_experiment_start_time(steering_fmu_file, stee
     assert (steering(p, start_time) != 0.0) == (start_time >= 1.0)
 
 
+# Each master with its time grid and the first input its chassis steps with: libcosim propagates
+# f(t_0) during initialization, so u_0 stays f(t_0) (None); fmpy.ssp's connectors start at 0.0.
+MASTERS = {
+    "libcosim": (run_ssp.run_libcosim, libcosim_grid, None),
+    "fmpy.ssp": (run_ssp.run_fmpy_ssp, fmpy_ssp_grid, 0.0),
+}
 
+
+@pytest.mark.parametrize("master", list(MASTERS))
 @pytest.mark.parametrize("name", list(EXPERIMENTS))
-def test_libcosim_equals_the_chassis_alone_fed_the_held_steering(
-    name, build_ssp, chassis_dir, fmu_file, steering_defaults
+def test_master_equals_the_chassis_alone_fed_the_held_steering(
+    master, name, build_ssp, chassis_dir, fmu_file, steering_defaults
 ):
+    run, grid_of, first = MASTERS[master]
     e = EXPERIMENTS[name]
-    c = case(e, steering_defaults, libcosim_grid)
-    got = run_ssp.run_libcosim(build_ssp(e))
+    c = case(e, steering_defaults, grid_of)
+    got = run(build_ssp(e))
     np.testing.assert_array_equal(got["time"], c.grid.t[1:])
-    expected = standalone(chassis_dir, fmu_file, c.grid, c.samples(), e.vx)
+    expected = standalone(chassis_dir, fmu_file, c.grid, c.samples(first=first), e.vx)
     difference = max_difference(got, expected)
-    print(f"libcosim vs standalone, {name}: max |difference| = {difference:.3g}")
+    print(f"{master} vs standalone, {name}: max |difference| = {difference:.3g}")
     assert difference <= TOL
     assert np.max(np.abs(got["OscillatablePackChassis.yawRate"])) > 0.02, "the steering really moves the car"
     # The generator's output recorded by the master is f at each communication point.
     assert np.max(np.abs(got["SteeringGenerator.delta"] - [steering(c.params, t) for t in c.grid.t[1:]])) <= 1e-15
     # Without the one-step delay (delta = f(t_(k+1)) over [t_k, t_(k+1)], what a Gauss-Seidel
     # master running the generator first would give) the comparison fails clearly.
-    undelayed = standalone(chassis_dir, fmu_file, c.grid, c.samples(shift=1), e.vx)
-    assert max_difference(got, undelayed) > 1e-5
-
-
-@pytest.mark.parametrize("name", list(EXPERIMENTS))
-def test_fmpy_ssp_equals_the_chassis_alone_fed_the_held_steering(
-    name, build_ssp, chassis_dir, fmu_file, steering_defaults
-):
-    e = EXPERIMENTS[name]
-    c = case(e, steering_defaults, fmpy_ssp_grid)
-    got = run_ssp.run_fmpy_ssp(build_ssp(e))
-    np.testing.assert_array_equal(got["time"], c.grid.t[1:])
-    expected = standalone(chassis_dir, fmu_file, c.grid, c.samples(first=0.0), e.vx)
-    difference = max_difference(got, expected)
-    print(f"fmpy.ssp vs standalone, {name}: max |difference| = {difference:.3g}")
-    assert difference <= TOL
-    assert np.max(np.abs(got["OscillatablePackChassis.yawRate"])) > 0.02
-    assert np.max(np.abs(got["SteeringGenerator.delta"] - [steering(c.params, t) for t in c.grid.t[1:]])) <= 1e-15
-    undelayed = standalone(chassis_dir, fmu_file, c.grid, c.samples(shift=1, first=0.0), e.vx)
+    undelayed = standalone(chassis_dir, fmu_file, c.grid, c.samples(shift=1, first=first), e.vx)
     assert max_difference(got, undelayed) > 1e-5
 
 
