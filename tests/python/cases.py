@@ -43,6 +43,19 @@ def table5_deviations(measured: dict, chassis: str) -> dict:
     return indicator_deviations(measured, TABLE5[chassis], TABLE5_TOLERANCE)
 
 
+# The checks of a Table 5 measured through an FMU (table5_of_both_chassis), one of its chassis;
+# `fmu` names the FMU in the message (the same checks serve the FMI 2.0 and the 3.0 FMU).
+def assert_table5_meets_the_paper(measured: dict, chassis: str, fmu: str) -> None:
+    off = table5_deviations(measured[chassis], chassis)
+    assert not off, f"{chassis}: ({fmu}, paper) outside the spec's tolerance: {off}"
+
+
+def assert_table5_is_the_linear_models(measured: dict, chassis: str, fmu: str) -> None:
+    exact = reference.table5_indicators(CONFIGURATIONS[chassis], SPEED_100)
+    off = indicator_deviations(measured[chassis], exact, MEASUREMENT_ACCURACY)
+    assert not off, f"{chassis}: ({fmu}, linear model) differ: {off}"
+
+
 def manoeuvre(h: float, duration: float):
     """A demanding input history on the grid t_k = k h: steer steps and sines, speed ramp.
 

@@ -13,15 +13,7 @@ import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3Slave
 
-import reference
-from cases import (
-    CONFIGURATIONS,
-    MEASUREMENT_ACCURACY,
-    SPEED_100,
-    indicator_deviations,
-    table5_deviations,
-    table5_of_both_chassis,
-)
+from cases import assert_table5_is_the_linear_models, assert_table5_meets_the_paper, table5_of_both_chassis
 from chassis_demo.driver import ChassisDriver, Variable
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -101,12 +93,9 @@ def measured_table5_fmi3(chassis3_drivers):
 
 @pytest.mark.parametrize("chassis", ["oscillatable", "fixed"])
 def test_fmi3_fmu_reproduces_paper_table5(measured_table5_fmi3, chassis):
-    off = table5_deviations(measured_table5_fmi3[chassis], chassis)
-    assert not off, f"{chassis}: (FMU 3.0, paper) outside the spec's tolerance: {off}"
+    assert_table5_meets_the_paper(measured_table5_fmi3, chassis, "FMU 3.0")
 
 
 @pytest.mark.parametrize("chassis", ["oscillatable", "fixed"])
 def test_fmi3_fmu_response_equals_the_linear_models(measured_table5_fmi3, chassis):
-    exact = reference.table5_indicators(CONFIGURATIONS[chassis], SPEED_100)
-    off = indicator_deviations(measured_table5_fmi3[chassis], exact, MEASUREMENT_ACCURACY)
-    assert not off, f"{chassis}: (FMU 3.0, linear model) differ: {off}"
+    assert_table5_is_the_linear_models(measured_table5_fmi3, chassis, "FMU 3.0")

@@ -6,15 +6,7 @@ from __future__ import annotations
 
 import pytest
 
-import reference
-from cases import (
-    CONFIGURATIONS,
-    MEASUREMENT_ACCURACY,
-    SPEED_100,
-    indicator_deviations,
-    table5_deviations,
-    table5_of_both_chassis,
-)
+from cases import assert_table5_is_the_linear_models, assert_table5_meets_the_paper, table5_of_both_chassis
 
 
 @pytest.fixture(scope="module")
@@ -25,14 +17,11 @@ def measured_table5(chassis_fmu):
 
 @pytest.mark.parametrize("chassis", ["oscillatable", "fixed"])
 def test_fmu_reproduces_paper_table5(measured_table5, chassis):
-    off = table5_deviations(measured_table5[chassis], chassis)
-    assert not off, f"{chassis}: (FMU, paper) outside the spec's tolerance: {off}"
+    assert_table5_meets_the_paper(measured_table5, chassis, "FMU")
 
 
 @pytest.mark.parametrize("chassis", ["oscillatable", "fixed"])
 def test_fmu_response_equals_the_linear_models(measured_table5, chassis):
     """Much tighter than the paper's rounding: the FMU's response is the linear model's (the
     bounds are the measurement's own accuracy, shown on the reference stand-in)."""
-    exact = reference.table5_indicators(CONFIGURATIONS[chassis], SPEED_100)
-    off = indicator_deviations(measured_table5[chassis], exact, MEASUREMENT_ACCURACY)
-    assert not off, f"{chassis}: (FMU, linear model) differ: {off}"
+    assert_table5_is_the_linear_models(measured_table5, chassis, "FMU")
