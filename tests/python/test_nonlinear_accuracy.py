@@ -87,30 +87,32 @@ def real_outputs(md):
     return [v for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
 
 
-def start(fmu, md, locked: bool):
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu.setInteger([vr["dynamics"]], [NONLINEAR])
-    fmu.setBoolean([vr["packLocked"]], [locked])
-    fmu.setReal([vr["packStrokeMax"]], [STROKE])
-
-
 def set_inputs(fmu, vr, row):
     fmu.setReal([vr["delta"], vr["vx"], vr["mu"]], list(row))
 
 
-def model_exchange(fmu_file, unzipdir, md, locked: bool, rtol=RTOL, atol=ATOL):
-    """Outputs every SAMPLE seconds from the ME interface under CVode, and CVode's counters."""
+def initialized(instance_class, interface, unzipdir, md, locked: bool, name: str):
+    """An instance of the FMU (FMU2Model or FMU2Slave of `interface`) out of Initialization Mode,
+    in the nonlinear mode with the run's stroke and first inputs; and its value references."""
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    outputs = [v.valueReference for v in real_outputs(md)]
-    fmu = FMU2Model(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.modelExchange.modelIdentifier,
-                    instanceName="cvode")
+    fmu = instance_class(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=interface.modelIdentifier,
+                         instanceName=name)
     fmu.instantiate()
-    rows = schedule()
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
-    start(fmu, md, locked)
-    set_inputs(fmu, vr, rows[0])
+    fmu.setInteger([vr["dynamics"]], [NONLINEAR])
+    fmu.setBoolean([vr["packLocked"]], [locked])
+    fmu.setReal([vr["packStrokeMax"]], [STROKE])
+    set_inputs(fmu, vr, schedule()[0])
     fmu.exitInitializationMode()
+    return fmu, vr
+
+
+def model_exchange(fmu_file, unzipdir, md, locked: bool, rtol=RTOL, atol=ATOL):
+    """Outputs every SAMPLE seconds from the ME interface under CVode, and CVode's counters."""
+    outputs = [v.valueReference for v in real_outputs(md)]
+    fmu, vr = initialized(FMU2Model, md.modelExchange, unzipdir, md, locked, "cvode")
+    rows = schedule()
 
     def event_iteration():
         while True:
@@ -196,17 +198,9 @@ def model_exchange(fmu_file, unzipdir, md, locked: bool, rtol=RTOL, atol=ATOL):
 def co_simulation(unzipdir, md, locked: bool, h: float):
     """Outputs every SAMPLE seconds (every GRID for steps longer than SAMPLE) from CS runs at
     communication step h with the FMU's default tolerance."""
-    vr = {v.name: v.valueReference for v in md.modelVariables}
     outputs = [v.valueReference for v in real_outputs(md)]
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.coSimulation.modelIdentifier,
-                    instanceName=f"cs-{h}")
-    fmu.instantiate()
+    fmu, vr = initialized(FMU2Slave, md.coSimulation, unzipdir, md, locked, f"cs-{h}")
     rows = schedule()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    start(fmu, md, locked)
-    set_inputs(fmu, vr, rows[0])
-    fmu.exitInitializationMode()
     per_grid = round(GRID / h)
     every = max(1, round(SAMPLE / h))
     record = [fmu.getReal(outputs)]
