@@ -2,7 +2,7 @@
 closed loop, steers the OscillatablePackChassis FMU.
 
     .venv/bin/python ssp/make_ssp.py                      # ssp/SteeringStepChassis.ssp
-    .venv/bin/python ssp/make_ssp.py --manoeuvre sine -o /tmp/SteeringSineChassis.ssp
+    .venv/bin/python ssp/make_ssp.py --manoeuvre sine -o sine.ssp   # ./sine.ssp
     .venv/bin/python ssp/make_ssp.py --manoeuvre lane-change   # ssp/DriverLaneChangeChassis.ssp
 
 The .ssp is a zip of SystemStructure.ssd and resources/*.fmu. The FMUs are build products

@@ -2,7 +2,8 @@
 
 Tian, Hu, Gao, Ding, Chen: "Design and Handling Dynamic Analysis of Electric Vehicle Chassis
 with Yaw Direction Oscillatable Battery Pack" (DEStech Trans. Environ. Energy Earth Sci., 2019),
-text in /work/shared/reference/000_b95ac67abca2e540.txt; corrected model in model-spec.md.
+read from a text extraction of the paper that the repository does not hold; the corrected model is
+docs/model-spec.md.
 
 Units are the paper's (deg, km/h, N m/deg, ...) where the paper prints them: these numbers are
 for display beside the FMU's, which is SI throughout. Conversions live with the code that sets

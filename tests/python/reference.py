@@ -1,6 +1,6 @@
 """Independent reference implementation of the oscillatable-pack chassis.
 
-Written from /work/shared/model-spec.md (sections 3, 4 and 6) alone, in numpy/scipy, so that
+Written from docs/model-spec.md (sections 3, 4 and 6) alone, in numpy/scipy, so that
 the FMU can be checked against something that shares no code with it:
 
     P dx/dt = Q(vx) x + R(vx) delta,      x = [vy, r, r_b, psi_b]   (oscillatable chassis)
