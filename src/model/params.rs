@@ -106,49 +106,38 @@ impl Params {
     /// positive definite and the equations are defined. Returns every violation, not just the
     /// first, so a user fixes them in one go.
     pub fn validate(&self) -> Result<(), Vec<String>> {
-        let mut problems = Vec::new();
-        // The message is built only for a failed check: validation runs at every
-        // initialization and every tunable change, and nearly always passes.
-        let mut require = |ok: bool, what: &dyn Fn() -> String| {
-            if !ok {
-                problems.push(what());
-            }
-        };
-        for (name, value) in self.named_reals() {
-            require(value.is_finite(), &|| format!("{name} = {value} is not a finite number"));
-        }
-        require(self.m > 0.0, &|| format!("m = {} kg must be positive", self.m));
-        require(self.mb > 0.0, &|| format!("mb = {} kg must be positive", self.mb));
-        require(self.mb < self.m, &|| {
+        let mut problems = Violations::of_non_finite(&self.named_reals());
+        problems.require(self.m > 0.0, &|| format!("m = {} kg must be positive", self.m));
+        problems.require(self.mb > 0.0, &|| format!("mb = {} kg must be positive", self.mb));
+        problems.require(self.mb < self.m, &|| {
             format!("mb = {} kg must be less than the total mass m = {} kg", self.mb, self.m)
         });
-        require(self.iz > 0.0, &|| format!("Iz = {} kg.m2 must be positive", self.iz));
-        require(self.izb > 0.0, &|| format!("Izb = {} kg.m2 must be positive", self.izb));
-        require(self.izb < self.iz, &|| {
+        problems.require(self.iz > 0.0, &|| format!("Iz = {} kg.m2 must be positive", self.iz));
+        problems.require(self.izb > 0.0, &|| format!("Izb = {} kg.m2 must be positive", self.izb));
+        problems.require(self.izb < self.iz, &|| {
             format!("Izb = {} kg.m2 must be less than Iz = {} kg.m2, which includes it", self.izb, self.iz)
         });
-        require(self.wheelbase() > 0.0, &|| format!("wheelbase a + b = {} m must be positive", self.wheelbase()));
+        problems
+            .require(self.wheelbase() > 0.0, &|| format!("wheelbase a + b = {} m must be positive", self.wheelbase()));
         for (name, value) in [("Caf", self.caf), ("Car", self.car)] {
-            require(value > 0.0, &|| {
+            problems.require(value > 0.0, &|| {
                 format!(
                     "{name} = {value} N/rad must be positive (the paper prints cornering \
                      stiffnesses as negative numbers; this FMU takes their magnitude)"
                 )
             });
         }
-        require(self.kb >= 0.0, &|| format!("Kb = {} N.m/rad must not be negative", self.kb));
-        require(self.cb >= 0.0, &|| format!("Cb = {} N.m.s/rad must not be negative", self.cb));
-        require(self.lc > 0.0, &|| format!("lc = {} m must be positive", self.lc));
-        require(self.pack_stroke_max > 0.0, &|| {
+        problems.require(self.kb >= 0.0, &|| format!("Kb = {} N.m/rad must not be negative", self.kb));
+        problems.require(self.cb >= 0.0, &|| format!("Cb = {} N.m.s/rad must not be negative", self.cb));
+        problems.require(self.lc > 0.0, &|| format!("lc = {} m must be positive", self.lc));
+        problems.require(self.pack_stroke_max > 0.0, &|| {
             format!("packStrokeMax = {} rad must be positive", self.pack_stroke_max)
         });
-        require(self.vx_low > 0.0, &|| format!("vxLow = {} m/s must be positive", self.vx_low));
-        require(self.ay_linear_max > 0.0, &|| format!("ayLinearMax = {} m/s2 must be positive", self.ay_linear_max));
-        if problems.is_empty() {
-            Ok(())
-        } else {
-            Err(problems)
-        }
+        problems.require(self.vx_low > 0.0, &|| format!("vxLow = {} m/s must be positive", self.vx_low));
+        problems.require(self.ay_linear_max > 0.0, &|| {
+            format!("ayLinearMax = {} m/s2 must be positive", self.ay_linear_max)
+        });
+        problems.into_result()
     }
 
     fn named_reals(&self) -> [(&'static str, f64); 16] {
@@ -170,6 +159,36 @@ impl Params {
             ("vxLow", self.vx_low),
             ("ayLinearMax", self.ay_linear_max),
         ]
+    }
+}
+
+/// The violations a validation finds, each message built only where its check fails:
+/// validation runs at every initialization and every tunable change, and nearly always passes.
+pub(crate) struct Violations(Vec<String>);
+
+impl Violations {
+    /// One violation for every value of `named` that is not a finite number.
+    pub(crate) fn of_non_finite(named: &[(&str, f64)]) -> Self {
+        let mut problems = Violations(Vec::new());
+        for &(name, value) in named {
+            problems.require(value.is_finite(), &|| format!("{name} = {value} is not a finite number"));
+        }
+        problems
+    }
+
+    pub(crate) fn require(&mut self, ok: bool, what: &dyn Fn() -> String) {
+        if !ok {
+            self.0.push(what());
+        }
+    }
+
+    /// Every violation, in the order of the checks.
+    pub(crate) fn into_result(self) -> Result<(), Vec<String>> {
+        if self.0.is_empty() {
+            Ok(())
+        } else {
+            Err(self.0)
+        }
     }
 }
 

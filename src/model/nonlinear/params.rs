@@ -3,6 +3,8 @@
 
 use std::f64::consts::PI;
 
+use crate::model::params::Violations;
+
 const DEG: f64 = PI / 180.0;
 
 /// Everything the nonlinear mode adds to [`crate::model::Params`], in SI units.
@@ -86,49 +88,40 @@ impl NonlinearParams {
 
     /// Checks the parameters; returns every violation, as [`crate::model::Params::validate`].
     pub fn validate(&self) -> Result<(), Vec<String>> {
-        let mut problems = Vec::new();
-        let mut require = |ok: bool, what: &dyn Fn() -> String| {
-            if !ok {
-                problems.push(what());
-            }
-        };
-        for (name, value) in self.named_reals() {
-            require(value.is_finite(), &|| format!("{name} = {value} is not a finite number"));
-        }
-        require(self.cg_height >= 0.0, &|| format!("cgHeight = {} m must not be negative", self.cg_height));
+        let mut problems = Violations::of_non_finite(&self.named_reals());
+        problems.require(self.cg_height >= 0.0, &|| format!("cgHeight = {} m must not be negative", self.cg_height));
         for (name, value) in [("trackFront", self.track_front), ("trackRear", self.track_rear)] {
-            require(value > 0.0, &|| format!("{name} = {value} m must be positive"));
+            problems.require(value > 0.0, &|| format!("{name} = {value} m must be positive"));
         }
         let share = self.roll_stiffness_front_share;
-        require((0.0..=1.0).contains(&share), &|| format!("rollStiffnessFrontShare = {share} must lie in [0, 1]"));
+        problems
+            .require((0.0..=1.0).contains(&share), &|| format!("rollStiffnessFrontShare = {share} must lie in [0, 1]"));
         for (axle, (c, e)) in ["front", "rear"].iter().zip(self.mf_shape.into_iter().zip(self.mf_curvature)) {
             // C in (0, 2) keeps sin(C atan(.)) from turning over before 90 deg of slip, so the
             // force keeps its sign; E <= 1 keeps the Magic Formula monotonic up to its peak.
-            require(c > 0.0 && c < 2.0, &|| format!("Magic Formula C of the {axle} tyres = {c} must lie in (0, 2)"));
-            require(e <= 1.0, &|| format!("Magic Formula E of the {axle} tyres = {e} must not exceed 1"));
+            problems.require(c > 0.0 && c < 2.0, &|| {
+                format!("Magic Formula C of the {axle} tyres = {c} must lie in (0, 2)")
+            });
+            problems.require(e <= 1.0, &|| format!("Magic Formula E of the {axle} tyres = {e} must not exceed 1"));
         }
         let eps = self.load_sensitivity;
-        require((0.0..1.0).contains(&eps), &|| format!("loadSensitivity = {eps} must lie in [0, 1)"));
+        problems.require((0.0..1.0).contains(&eps), &|| format!("loadSensitivity = {eps} must lie in [0, 1)"));
         for (name, value) in [("relaxationFront", self.relaxation_front), ("relaxationRear", self.relaxation_rear)] {
-            require(value > 0.0, &|| format!("{name} = {value} m must be positive"));
+            problems.require(value > 0.0, &|| format!("{name} = {value} m must be positive"));
         }
-        require(self.load_transfer_lag > 0.0, &|| {
+        problems.require(self.load_transfer_lag > 0.0, &|| {
             format!("loadTransferLag = {} s must be positive", self.load_transfer_lag)
         });
-        require(self.stop_stiffness >= 0.0, &|| {
+        problems.require(self.stop_stiffness >= 0.0, &|| {
             format!("stopStiffness = {} N.m/rad must not be negative", self.stop_stiffness)
         });
-        require(self.stop_damping >= 0.0, &|| {
+        problems.require(self.stop_damping >= 0.0, &|| {
             format!("stopDamping = {} N.m.s/rad must not be negative", self.stop_damping)
         });
-        require(self.stop_damping_onset > 0.0, &|| {
+        problems.require(self.stop_damping_onset > 0.0, &|| {
             format!("stopDampingOnset = {} rad must be positive", self.stop_damping_onset)
         });
-        if problems.is_empty() {
-            Ok(())
-        } else {
-            Err(problems)
-        }
+        problems.into_result()
     }
 
     fn named_reals(&self) -> [(&'static str, f64); 15] {
