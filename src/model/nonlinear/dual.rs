@@ -98,17 +98,24 @@ impl<const N: usize> Dual<N> {
         }
         Dual { re: f, eps }
     }
+
+    /// The result `re` of a binary operation on self and `o`, its derivative in each direction
+    /// `rule(self's, o's)` in that direction.
+    #[inline(always)]
+    fn combine(self, o: Self, re: f64, rule: impl Fn(f64, f64) -> f64) -> Self {
+        let mut eps = self.eps;
+        for (e, b) in eps.iter_mut().zip(o.eps) {
+            *e = rule(*e, b);
+        }
+        Dual { re, eps }
+    }
 }
 
 impl<const N: usize> Add for Dual<N> {
     type Output = Self;
     #[inline(always)]
     fn add(self, o: Self) -> Self {
-        let mut eps = self.eps;
-        for (e, b) in eps.iter_mut().zip(o.eps) {
-            *e += b;
-        }
-        Dual { re: self.re + o.re, eps }
+        self.combine(o, self.re + o.re, |a, b| a + b)
     }
 }
 
@@ -123,12 +130,10 @@ impl<const N: usize> Sub for Dual<N> {
 impl<const N: usize> Mul for Dual<N> {
     type Output = Self;
     #[inline(always)]
+    // The product rule, d(uv) = v du + u dv, adds.
+    #[allow(clippy::suspicious_arithmetic_impl)]
     fn mul(self, o: Self) -> Self {
-        let mut eps = self.eps;
-        for (e, b) in eps.iter_mut().zip(o.eps) {
-            *e = *e * o.re + self.re * b;
-        }
-        Dual { re: self.re * o.re, eps }
+        self.combine(o, self.re * o.re, |a, b| a * o.re + self.re * b)
     }
 }
 
@@ -138,11 +143,7 @@ impl<const N: usize> Div for Dual<N> {
     fn div(self, o: Self) -> Self {
         let inv = 1.0 / o.re;
         let q = self.re * inv;
-        let mut eps = self.eps;
-        for (e, b) in eps.iter_mut().zip(o.eps) {
-            *e = (*e - q * b) * inv;
-        }
-        Dual { re: q, eps }
+        self.combine(o, q, |a, b| (a - q * b) * inv)
     }
 }
 
@@ -205,11 +206,7 @@ impl<const N: usize> Scalar for Dual<N> {
     fn atan2(self, x: Self) -> Self {
         let n = self.re * self.re + x.re * x.re;
         let (dy, dx) = if n > 0.0 { (x.re / n, -self.re / n) } else { (0.0, 0.0) };
-        let mut eps = self.eps;
-        for (e, b) in eps.iter_mut().zip(x.eps) {
-            *e = *e * dy + b * dx;
-        }
-        Dual { re: self.re.atan2(x.re), eps }
+        self.combine(x, self.re.atan2(x.re), |a, b| a * dy + b * dx)
     }
     fn sqrt(self) -> Self {
         let s = self.re.sqrt();
