@@ -61,6 +61,15 @@ fn allocations_in(f: impl FnOnce()) -> usize {
 
 const STEPS: usize = 10_000;
 
+/// Heap allocations of `STEPS` calls `call(k)`, k = 10.., after the ten calls k = 0..10 that
+/// warm up what a first call may set up.
+fn allocations_after_warm_up(mut call: impl FnMut(usize)) -> usize {
+    for k in 0..10 {
+        call(k);
+    }
+    allocations_in(|| (10..10 + STEPS).for_each(&mut call))
+}
+
 #[test]
 fn hot_paths_do_not_allocate() {
     // The counter itself works: a Box is one allocation.
@@ -77,15 +86,9 @@ fn hot_paths_do_not_allocate() {
         assert_eq!(f.set_real(&[delta], &[0.01]), OK);
         assert_eq!(f.exit_init(), OK);
         let mut t = 0.0;
-        for _ in 0..10 {
-            assert_eq!(f.do_step(t, h), OK);
+        let n = allocations_after_warm_up(|_| {
+            assert_eq!(unsafe { fmi2DoStep(f.c, t, h, 1) }, OK);
             t += h;
-        }
-        let n = allocations_in(|| {
-            for _ in 0..STEPS {
-                assert_eq!(unsafe { fmi2DoStep(f.c, t, h, 1) }, OK);
-                t += h;
-            }
         });
         assert_eq!(n, 0, "fmi2DoStep with h = {h} allocated {n} times in {STEPS} steps");
     }
@@ -99,17 +102,14 @@ fn hot_paths_do_not_allocate() {
         let inputs = [delta, vx];
         let mut y = [0.0; 4];
         let (mut t, h) = (0.0, 1e-3);
-        let mut cycle = |k: usize| unsafe {
+        let cycle = |k: usize| unsafe {
             let u = [0.01 * (k as f64 * 0.006).sin(), 100.0 / 3.6];
             assert_eq!(fmi2SetReal(f.c, inputs.as_ptr(), 2, u.as_ptr()), OK);
             assert_eq!(fmi2DoStep(f.c, t, h, 1), OK);
             assert_eq!(fmi2GetReal(f.c, outputs.as_ptr(), 4, y.as_mut_ptr()), OK);
             t += h;
         };
-        for k in 0..10 {
-            cycle(k);
-        }
-        let n = allocations_in(|| (10..10 + STEPS).for_each(&mut cycle));
+        let n = allocations_after_warm_up(cycle);
         assert_eq!(n, 0, "the master cycle allocated {n} times in {STEPS} cycles");
         assert!(y.iter().all(|v| v.is_finite()) && y[0] != 0.0, "the cycle ran: {y:?}");
     }
@@ -122,16 +122,13 @@ fn hot_paths_do_not_allocate() {
         assert_eq!(f.set_real(&[delta], &[0.01]), OK);
         assert_eq!(f.exit_init(), OK);
         let (mut t, h) = (0.0, 1e-3);
-        let mut step = |k: usize| unsafe {
+        let step = |k: usize| unsafe {
             let speed = 20.0 + 0.01 * (k % 1000) as f64;
             assert_eq!(fmi2SetReal(f.c, &vx, 1, &speed), OK);
             assert_eq!(fmi2DoStep(f.c, t, h, 1), OK);
             t += h;
         };
-        for k in 0..10 {
-            step(k);
-        }
-        let n = allocations_in(|| (10..10 + STEPS).for_each(&mut step));
+        let n = allocations_after_warm_up(step);
         assert_eq!(n, 0, "fmi2DoStep with a new vx allocated {n} times in {STEPS} steps");
         assert!(f.real("yawRate") > 0.0);
     }
@@ -146,17 +143,14 @@ fn hot_paths_do_not_allocate() {
         assert_eq!(f.exit_init(), OK);
         let mut y = [0.0; 4];
         let mut t = 0.0;
-        let mut cycle = |k: usize| unsafe {
+        let cycle = |k: usize| unsafe {
             let u = 0.02 * (k as f64 * 0.006).sin();
             assert_eq!(fmi2SetReal(f.c, &delta, 1, &u), OK);
             assert_eq!(fmi2DoStep(f.c, t, h, 1), OK);
             assert_eq!(fmi2GetReal(f.c, outputs.as_ptr(), 4, y.as_mut_ptr()), OK);
             t += h;
         };
-        for k in 0..10 {
-            cycle(k);
-        }
-        let n = allocations_in(|| (10..10 + STEPS).for_each(&mut cycle));
+        let n = allocations_after_warm_up(cycle);
         assert_eq!(n, 0, "the nonlinear master cycle with h = {h} allocated {n} times in {STEPS} cycles");
         assert!(y.iter().all(|v| v.is_finite()) && y[0] != 0.0, "the cycle ran: {y:?}");
     }
@@ -176,7 +170,7 @@ fn hot_paths_do_not_allocate() {
         let seed = [1.0, 0.5, 0.2];
         let mut dx = [0.0; NX];
         let mut d = [0.0; 2];
-        let mut call = |k: usize| unsafe {
+        let call = |k: usize| unsafe {
             let mut x = [0.0; NX];
             (x[0], x[1], x[4]) = (0.1 * (k as f64 * 0.01).sin(), 0.2, 0.01);
             assert_eq!(fmi2SetContinuousStates(f.c, x.as_ptr(), NX), OK);
@@ -194,10 +188,7 @@ fn hot_paths_do_not_allocate() {
                 OK
             );
         };
-        for k in 0..10 {
-            call(k);
-        }
-        let n = allocations_in(|| (10..10 + STEPS).for_each(&mut call));
+        let n = allocations_after_warm_up(call);
         assert_eq!(n, 0, "nonlinear Model Exchange allocated {n} times in {STEPS} evaluations");
         assert!(dx.iter().all(|v| v.is_finite()) && d.iter().all(|v| v.is_finite()));
     }
