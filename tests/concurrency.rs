@@ -217,17 +217,8 @@ fn instances_made_on_some_threads_run_and_freed_on_others_share_one_logger() {
                 for k in 0..per_thread {
                     let name = format!("shared-{t}-{k}");
                     let c_name = std::ffi::CString::new(name.clone()).unwrap();
-                    let c = unsafe {
-                        fmi2Instantiate(
-                            c_name.as_ptr(),
-                            fmi2Type_fmi2CoSimulation,
-                            guid().as_ptr(),
-                            c"file:///tmp".as_ptr(),
-                            &cb,
-                            0,
-                            1,
-                        )
-                    };
+                    // The shared log outlives the scope, and so every instance freed in it.
+                    let c = unsafe { instantiate(&c_name, fmi2Type_fmi2CoSimulation, &cb, true) };
                     assert!(!c.is_null());
                     unsafe {
                         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);

@@ -8,7 +8,7 @@
 //! repository), which is what keeps those cross builds small.
 #![allow(dead_code)]
 
-use std::ffi::CString;
+use std::ffi::{CStr, CString};
 use std::ptr;
 use std::sync::Mutex;
 
@@ -67,6 +67,20 @@ pub fn guid() -> CString {
     CString::new(fmu_export::fmi2::description::guid::<ExportedModel>()).unwrap()
 }
 
+/// fmi2Instantiate of the chassis as a master calls it: its GUID, resources at file:///tmp,
+/// visible off. NULL if the FMU refused.
+///
+/// # Safety
+/// The logger environment of `cb` must stay valid until the instance is freed.
+pub unsafe fn instantiate(
+    name: &CStr,
+    fmu_type: fmi2Type,
+    cb: &fmi2CallbackFunctions,
+    logging_on: bool,
+) -> fmi2Component {
+    fmi2Instantiate(name.as_ptr(), fmu_type, guid().as_ptr(), c"file:///tmp".as_ptr(), cb, 0, logging_on as fmi2Boolean)
+}
+
 /// One instance, freed on drop. Its log outlives nothing: it is boxed and owned here.
 pub struct Fmu {
     pub c: fmi2Component,
@@ -96,17 +110,8 @@ impl Fmu {
         let log = Box::new(Mutex::new(Vec::new()));
         let cb = callbacks(&*log);
         let name = CString::new(name).unwrap();
-        let c = unsafe {
-            fmi2Instantiate(
-                name.as_ptr(),
-                fmu_type,
-                guid().as_ptr(),
-                c"file:///tmp".as_ptr(),
-                &cb,
-                0,
-                logging_on as fmi2Boolean,
-            )
-        };
+        // The log is boxed and owned by the Fmu, which frees the instance on drop.
+        let c = unsafe { instantiate(&name, fmu_type, &cb, logging_on) };
         if c.is_null() {
             Err(log.into_inner().unwrap())
         } else {
