@@ -447,6 +447,22 @@ impl Runner<'_> {
 const DELTA: f64 = 0.01;
 const VX: f64 = 100.0 / 3.6;
 
+/// fmi2DoStep of `f` by `h`, its inputs held, one call a measured operation.
+fn held_steps(r: &mut Runner, f: &Instance, id: &'static str, what: &'static str, target: Target, h: f64) {
+    let mut t = 0.0;
+    r.bench(
+        id,
+        what,
+        target,
+        1 << 20,
+        || {
+            check("fmi2DoStep", unsafe { (f.api.do_step)(f.c, t, h, 1) });
+            t += h;
+        },
+        || {},
+    );
+}
+
 fn benches(r: &mut Runner, api: &Api, setup: &Setup) {
     // (5) The bare update itself, as a benchmark of its own.
     let mut bare = Bare::new();
@@ -486,19 +502,7 @@ fn benches(r: &mut Runner, api: &Api, setup: &Setup) {
         ("do_step_1ms", "(1) fmi2DoStep, constant inputs, h = 1 ms", 1e-3),
         ("do_step_10ms", "(1) fmi2DoStep, constant inputs, h = 10 ms", 1e-2),
     ] {
-        let f = initialized(api, setup, DELTA);
-        let mut t = 0.0;
-        r.bench(
-            id,
-            what,
-            Target::Ratio(2.5),
-            1 << 20,
-            || {
-                check("fmi2DoStep", unsafe { (api.do_step)(f.c, t, h, 1) });
-                t += h;
-            },
-            || {},
-        );
+        held_steps(r, &initialized(api, setup, DELTA), id, what, Target::Ratio(2.5), h);
     }
 
     // (2) One master cycle: both inputs in, one step, the four headline outputs out.
@@ -549,21 +553,14 @@ fn benches(r: &mut Runner, api: &Api, setup: &Setup) {
     }
 
     // (7) The nonlinear mode: the embedded integrator inside fmi2DoStep, at its default tolerance.
-    {
-        let f = initialized_as(api, setup, DELTA, fmi2Type_fmi2CoSimulation, NONLINEAR);
-        let (mut t, h) = (0.0, 1e-3);
-        r.bench(
-            "nonlinear_do_step_1ms",
-            "(7) nonlinear fmi2DoStep, constant inputs, h = 1 ms",
-            Target::Nanos(1000.0),
-            1 << 20,
-            || {
-                check("fmi2DoStep", unsafe { (api.do_step)(f.c, t, h, 1) });
-                t += h;
-            },
-            || {},
-        );
-    }
+    held_steps(
+        r,
+        &initialized_as(api, setup, DELTA, fmi2Type_fmi2CoSimulation, NONLINEAR),
+        "nonlinear_do_step_1ms",
+        "(7) nonlinear fmi2DoStep, constant inputs, h = 1 ms",
+        Target::Nanos(1000.0),
+        1e-3,
+    );
 
     // (6) What a Modelica tool's solver calls: one right-hand side, and the full Jacobian of
     // the 10 derivatives in the 10 states and the inputs (delta, vx, mu), in either mode.
