@@ -16,41 +16,21 @@
 //!
 //! Then the throughput of a batch of 200 such cases on 1 and 2 threads.
 
-use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-use fmi_batch_runner::{is_error, Case, Fmu, Instance, Plan, Reduction, Runner, Signal, Value};
+use fmi_batch_runner::{is_error, Case, Fmu, Instance, Plan, Reduction, Runner};
 
-const H: f64 = 1e-3;
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use common::{chassis_path, steer_ramp, step_steer, H, VX};
+
 const STEPS: usize = 10_000;
-const VX: f64 = 100.0 / 3.6;
-
-fn fmu_path() -> PathBuf {
-    std::env::var_os("FMU_PATH")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../fmus/OscillatablePackChassis.fmu"))
-}
-
-fn steer(amplitude: f64) -> (Vec<f64>, Vec<f64>) {
-    let times: Vec<f64> = (0..STEPS).map(|k| k as f64 * H).collect();
-    let values = times.iter().map(|t| amplitude * ((t + 0.5 * H - 0.5) / 0.1).clamp(0.0, 1.0)).collect();
-    (times, values)
-}
+const AMPLITUDE: f64 = 0.035;
 
 fn case(kb: f64, cb: f64) -> Case {
-    let (times, values) = steer(0.035);
-    Case {
-        start_values: vec![
-            ("packLocked".into(), Value::Boolean(false)),
-            ("Kb".into(), Value::Real(kb)),
-            ("Cb".into(), Value::Real(cb)),
-        ],
-        inputs: vec![Signal::new("delta", times, values), Signal::constant("vx", VX)],
-        stop_time: STEPS as f64 * H,
-        step_size: H,
-        ..Case::default()
-    }
+    step_steer(kb, cb, AMPLITUDE, false, STEPS)
 }
 
 fn plan() -> Plan {
@@ -128,12 +108,10 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() {
-    let path = fmu_path();
-    assert!(path.is_file(), "FMU not found at {}: set FMU_PATH or run `cargo xtask fmu`", path.display());
-    let fmu = Arc::new(Fmu::open(&path).expect("the FMU opens"));
+    let fmu = Arc::new(Fmu::open(chassis_path()).expect("the FMU opens"));
     let plan = plan();
     let one = [case(1432.0, 1031.0)];
-    let (_, delta) = steer(0.035);
+    let (_, delta) = steer_ramp(AMPLITUDE, STEPS);
     let mut instance = None;
     let mut runner = Runner::new(fmu.clone(), 1);
     let rounds = 60;

@@ -4,42 +4,20 @@
 //! runner's own promises (reuse through fmi2Reset changes nothing, threads change nothing,
 //! one case's failure stays its own, bad input is an error and not a crash).
 
-use std::path::PathBuf;
+mod common;
+
 use std::sync::Arc;
 
+use common::{chassis_path, packaged_fmu, VX};
 use fmi_batch_runner::{Case, Error, Fmu, Plan, Reduced, Reduction, Runner, Signal, Value};
 
-fn fmu_path() -> PathBuf {
-    std::env::var_os("FMU_PATH")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../fmus/OscillatablePackChassis.fmu"))
-}
-
 fn chassis() -> Arc<Fmu> {
-    let path = fmu_path();
-    assert!(path.is_file(), "FMU not found at {}: run `cargo xtask fmu` first (or set FMU_PATH)", path.display());
-    Arc::new(Fmu::open(&path).expect("the chassis FMU opens"))
+    Arc::new(Fmu::open(chassis_path()).expect("the chassis FMU opens"))
 }
-
-const VX: f64 = 100.0 / 3.6;
 
 /// A step steer of `amplitude` rad with the pack mount (kb, cb), 3 s at 1 ms.
 fn step_steer(kb: f64, cb: f64, amplitude: f64, locked: bool) -> Case {
-    let h = 1e-3;
-    let n = 3000;
-    let times: Vec<f64> = (0..n).map(|k| k as f64 * h).collect();
-    let values = times.iter().map(|t| amplitude * ((t + 0.5 * h - 0.5) / 0.1).clamp(0.0, 1.0)).collect();
-    Case {
-        start_values: vec![
-            ("Kb".into(), Value::Real(kb)),
-            ("Cb".into(), Value::Real(cb)),
-            ("packLocked".into(), Value::Boolean(locked)),
-        ],
-        inputs: vec![Signal::new("delta", times, values), Signal::constant("vx", VX)],
-        stop_time: n as f64 * h,
-        step_size: h,
-        ..Case::default()
-    }
+    common::step_steer(kb, cb, amplitude, locked, 3000)
 }
 
 fn traces_plan() -> Plan {
@@ -222,7 +200,7 @@ fn bad_files_are_errors() {
     assert!(matches!(&e, Error::Archive(m) if m.contains("modelDescription.xml")), "{e}");
     assert_eq!(std::fs::read_dir(&parent).unwrap().count(), 0, "no folder left behind");
     // An opened FMU's folder goes when it is dropped.
-    let fmu = Fmu::open_in(fmu_path(), &parent).unwrap();
+    let fmu = Fmu::open_in(chassis_path(), &parent).unwrap();
     assert!(fmu.folder().join("modelDescription.xml").is_file());
     drop(fmu);
     assert_eq!(std::fs::read_dir(&parent).unwrap().count(), 0);
@@ -232,14 +210,7 @@ fn bad_files_are_errors() {
 /// Another FMU of this workspace, which the runner knows nothing about: the steering
 /// generator ($STEERING_FMU_PATH, by default fmus/SteeringGenerator.fmu), no inputs, one output.
 fn steering_generator() -> Arc<Fmu> {
-    let path = std::env::var_os("STEERING_FMU_PATH")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../fmus/SteeringGenerator.fmu"));
-    assert!(
-        path.is_file(),
-        "FMU not found at {}: run `cargo xtask fmu` first (or set STEERING_FMU_PATH)",
-        path.display()
-    );
+    let path = packaged_fmu("STEERING_FMU_PATH", "SteeringGenerator.fmu");
     Arc::new(Fmu::open(&path).expect("the steering generator opens"))
 }
 
