@@ -448,7 +448,7 @@ const DELTA: f64 = 0.01;
 const VX: f64 = 100.0 / 3.6;
 
 /// fmi2DoStep of `f` by `h`, its inputs held, one call a measured operation.
-fn held_steps(r: &mut Runner, f: &Instance, id: &'static str, what: &'static str, target: Target, h: f64) {
+fn held_steps(r: &mut Runner, api: &Api, f: &Instance, id: &'static str, what: &'static str, target: Target, h: f64) {
     let mut t = 0.0;
     r.bench(
         id,
@@ -456,7 +456,7 @@ fn held_steps(r: &mut Runner, f: &Instance, id: &'static str, what: &'static str
         target,
         1 << 20,
         || {
-            check("fmi2DoStep", unsafe { (f.api.do_step)(f.c, t, h, 1) });
+            check("fmi2DoStep", unsafe { (api.do_step)(f.c, t, h, 1) });
             t += h;
         },
         || {},
@@ -502,7 +502,7 @@ fn benches(r: &mut Runner, api: &Api, setup: &Setup) {
         ("do_step_1ms", "(1) fmi2DoStep, constant inputs, h = 1 ms", 1e-3),
         ("do_step_10ms", "(1) fmi2DoStep, constant inputs, h = 10 ms", 1e-2),
     ] {
-        held_steps(r, &initialized(api, setup, DELTA), id, what, Target::Ratio(2.5), h);
+        held_steps(r, api, &initialized(api, setup, DELTA), id, what, Target::Ratio(2.5), h);
     }
 
     // (2) One master cycle: both inputs in, one step, the four headline outputs out.
@@ -555,6 +555,7 @@ fn benches(r: &mut Runner, api: &Api, setup: &Setup) {
     // (7) The nonlinear mode: the embedded integrator inside fmi2DoStep, at its default tolerance.
     held_steps(
         r,
+        api,
         &initialized_as(api, setup, DELTA, fmi2Type_fmi2CoSimulation, NONLINEAR),
         "nonlinear_do_step_1ms",
         "(7) nonlinear fmi2DoStep, constant inputs, h = 1 ms",
