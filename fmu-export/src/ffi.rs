@@ -18,36 +18,57 @@ use crate::core::phase::{Call, Version};
 use crate::core::snapshot::Snapshot;
 use crate::core::table::{Value, Wire};
 
-/// One FMI version's C side, as the functions of this module need it: its call rules (the
-/// [`Version`] it is), its status type and logger, and the words its standard uses.
-pub trait CSide: Version {
-    type Status: Copy;
-    type Sink: LogSink;
-    /// The version's status values, by [`LogStatus`] in its order (OK, Warning, Discard,
-    /// Error, Fatal).
-    const STATUSES: [Self::Status; 5];
-    /// The argument names of the array functions, as the log names them: value references,
-    /// values, the continuous states, and a directional derivative's unknowns, knowns, seed
-    /// and sensitivity.
-    const VALUE_REFERENCES: &'static str;
-    const VALUES: &'static str;
-    const CONTINUOUS_STATES: &'static str;
-    const DERIVATIVE_ARRAYS: [&'static str; 4];
+/// A status of either version: both standards number their statuses alike (OK 0, Warning
+/// 1, Discard 2, Error 3, Fatal 4) in one C type, and each front end proves it of its own
+/// constants, so the functions here return one status for both.
+pub type Status = std::ffi::c_uint;
+
+impl LogStatus {
+    pub const fn status(self) -> Status {
+        self as Status
+    }
+}
+
+/// Whether a version's status constants, from OK to Fatal, are the numbers of [`LogStatus`].
+pub const fn numbered_as_log_status(statuses: &[Status; 5]) -> bool {
+    let order = [LogStatus::Ok, LogStatus::Warning, LogStatus::Discard, LogStatus::Error, LogStatus::Fatal];
+    let mut i = 0;
+    while i < order.len() {
+        if statuses[i] != order[i].status() {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+fn status_of(severity: Severity) -> Status {
+    match severity {
+        Severity::Warning => LogStatus::Warning,
+        Severity::Discard => LogStatus::Discard,
+        Severity::Error => LogStatus::Error,
+        Severity::Fatal => LogStatus::Fatal,
+    }
+    .status()
+}
+
+/// The names a version's standard gives the arguments of the array functions, for the log.
+#[derive(Debug, Clone, Copy)]
+pub struct ArgumentNames {
+    pub value_references: &'static str,
+    pub values: &'static str,
+    pub continuous_states: &'static str,
+    /// A derivative's unknowns, knowns, seed and sensitivity.
+    pub derivative_arrays: [&'static str; 4],
     /// The function that tells the size of a serialized FMU state.
-    const SERIALIZED_SIZE: &'static str;
+    pub serialized_size: &'static str,
+}
 
-    fn log_status(status: LogStatus) -> Self::Status {
-        Self::STATUSES[status as usize]
-    }
-
-    fn status(severity: Severity) -> Self::Status {
-        Self::log_status(match severity {
-            Severity::Warning => LogStatus::Warning,
-            Severity::Discard => LogStatus::Discard,
-            Severity::Error => LogStatus::Error,
-            Severity::Fatal => LogStatus::Fatal,
-        })
-    }
+/// One FMI version's C side, as the functions of this module need it: its call rules (the
+/// [`Version`] it is), its logger, and the words its standard uses.
+pub trait CSide: Version {
+    type Sink: LogSink;
+    const NAMES: ArgumentNames;
 }
 
 /// An instance of `M` as version `C` makes it.
@@ -78,9 +99,9 @@ pub unsafe fn call<M: FmuModel, C: CSide>(
     c: *mut c_void,
     call: Call,
     body: impl FnOnce(&mut CInstance<M, C>) -> FmuResult,
-) -> C::Status {
+) -> Status {
     if c.is_null() {
-        return C::status(Severity::Error);
+        return status_of(Severity::Error);
     }
     // SAFETY: the caller promises that a non-NULL `c` is a live instance of this model, and
     // the master calls one function of an instance at a time (FMI 2.0 section 2.1.4, FMI
@@ -92,7 +113,7 @@ pub unsafe fn call<M: FmuModel, C: CSide>(
         body(inst)
     }));
     let severity = match outcome {
-        Ok(Ok(())) => return C::log_status(LogStatus::Ok),
+        Ok(Ok(())) => return LogStatus::Ok.status(),
         Ok(Err(problem)) => {
             let _ = catch_unwind(AssertUnwindSafe(|| inst.report::<C>(call, &problem)));
             problem.severity
@@ -103,7 +124,7 @@ pub unsafe fn call<M: FmuModel, C: CSide>(
             Severity::Fatal
         }
     };
-    C::status(severity)
+    status_of(severity)
 }
 
 /// A C array as a slice; NULL is accepted only for an empty array.
@@ -238,7 +259,7 @@ pub unsafe fn set_debug_logging<M: FmuModel, C: CSide>(
     on: bool,
     n: usize,
     categories: *const *const c_char,
-) -> C::Status {
+) -> Status {
     unsafe {
         call::<M, C>(c, Call::SetDebugLogging, |i| {
             let names = slice(categories, n, "categories")?
@@ -254,7 +275,7 @@ pub unsafe fn set_debug_logging<M: FmuModel, C: CSide>(
 ///
 /// # Safety
 /// As `call`.
-pub unsafe fn simple<M: FmuModel, C: CSide>(c: *mut c_void, which: Call) -> C::Status {
+pub unsafe fn simple<M: FmuModel, C: CSide>(c: *mut c_void, which: Call) -> Status {
     unsafe {
         call::<M, C>(c, which, |i| match which {
             Call::EnterInitializationMode => i.enter_initialization_mode(),
@@ -274,7 +295,7 @@ pub unsafe fn simple<M: FmuModel, C: CSide>(c: *mut c_void, which: Call) -> C::S
 ///
 /// # Safety
 /// As `call`.
-pub unsafe fn refused<M: FmuModel, C: CSide>(c: *mut c_void, which: Call, why: &'static str) -> C::Status {
+pub unsafe fn refused<M: FmuModel, C: CSide>(c: *mut c_void, which: Call, why: &'static str) -> Status {
     unsafe { call::<M, C>(c, which, |_| Err(why.into())) }
 }
 
@@ -301,11 +322,16 @@ pub unsafe fn get<M: FmuModel, C: CSide, T>(
     values: *mut T,
     n_values: usize,
     unwrap: impl Fn(Value) -> Option<T>,
-) -> C::Status {
+) -> Status {
     unsafe {
         call::<M, C>(c, Call::GetValues, |i| {
             check_lengths(n_vr, n_values)?;
-            i.get(wire, slice(vr, n_vr, C::VALUE_REFERENCES)?, slice_mut(values, n_values, C::VALUES)?, unwrap)
+            i.get(
+                wire,
+                slice(vr, n_vr, C::NAMES.value_references)?,
+                slice_mut(values, n_values, C::NAMES.values)?,
+                unwrap,
+            )
         })
     }
 }
@@ -322,11 +348,11 @@ pub unsafe fn set<M: FmuModel, C: CSide, T: Copy>(
     values: *const T,
     n_values: usize,
     wrap: impl Fn(T) -> FmuResult<Value>,
-) -> C::Status {
+) -> Status {
     unsafe {
         call::<M, C>(c, Call::SetValues, |i| {
             check_lengths(n_vr, n_values)?;
-            i.set(wire, slice(vr, n_vr, C::VALUE_REFERENCES)?, slice(values, n_values, C::VALUES)?, wrap)
+            i.set(wire, slice(vr, n_vr, C::NAMES.value_references)?, slice(values, n_values, C::NAMES.values)?, wrap)
         })
     }
 }
@@ -340,11 +366,12 @@ pub unsafe fn get_string<M: FmuModel, C: CSide>(
     n_vr: usize,
     values: *mut *const c_char,
     n_values: usize,
-) -> C::Status {
+) -> Status {
     unsafe {
         call::<M, C>(c, Call::GetValues, |i| {
             check_lengths(n_vr, n_values)?;
-            let (vr, values) = (slice(vr, n_vr, C::VALUE_REFERENCES)?, slice_mut(values, n_values, C::VALUES)?);
+            let (vr, values) =
+                (slice(vr, n_vr, C::NAMES.value_references)?, slice_mut(values, n_values, C::NAMES.values)?);
             for (slot, s) in values.iter_mut().zip(i.get_strings(vr)?) {
                 *slot = s.as_ptr();
             }
@@ -362,7 +389,7 @@ pub unsafe fn set_string<M: FmuModel, C: CSide>(
     n_vr: usize,
     values: *const *const c_char,
     n_values: usize,
-) -> C::Status {
+) -> Status {
     unsafe {
         set::<M, C, *const c_char>(c, wire, vr, n_vr, values, n_values, |p| {
             Ok(Value::String(text(p, "the string")?.to_owned()))
@@ -387,7 +414,7 @@ unsafe fn store<M: FmuModel, S: LogSink>(i: &mut Instance<M, S>, slot: *mut *mut
 
 /// # Safety
 /// As `call`; `state` is NULL or points to an FMU state pointer.
-pub unsafe fn get_fmu_state<M: FmuModel, C: CSide>(c: *mut c_void, state: *mut *mut c_void) -> C::Status {
+pub unsafe fn get_fmu_state<M: FmuModel, C: CSide>(c: *mut c_void, state: *mut *mut c_void) -> Status {
     unsafe {
         call::<M, C>(c, Call::GetFmuState, |i| {
             let s = i.snapshot();
@@ -398,13 +425,13 @@ pub unsafe fn get_fmu_state<M: FmuModel, C: CSide>(c: *mut c_void, state: *mut *
 
 /// # Safety
 /// As `call`. `state` is only compared with the instance's live snapshots, never read.
-pub unsafe fn set_fmu_state<M: FmuModel, C: CSide>(c: *mut c_void, state: *mut c_void) -> C::Status {
+pub unsafe fn set_fmu_state<M: FmuModel, C: CSide>(c: *mut c_void, state: *mut c_void) -> Status {
     unsafe { call::<M, C>(c, Call::SetFmuState, |i| i.restore_snapshot_at(state as usize)) }
 }
 
 /// # Safety
 /// As `call`; `state` is NULL or points to an FMU state pointer, which is invalid afterwards.
-pub unsafe fn free_fmu_state<M: FmuModel, C: CSide>(c: *mut c_void, state: *mut *mut c_void) -> C::Status {
+pub unsafe fn free_fmu_state<M: FmuModel, C: CSide>(c: *mut c_void, state: *mut *mut c_void) -> Status {
     unsafe {
         call::<M, C>(c, Call::FreeFmuState, |i| {
             let slot = out(state, "FMUstate")?;
@@ -419,11 +446,7 @@ pub unsafe fn free_fmu_state<M: FmuModel, C: CSide>(c: *mut c_void, state: *mut 
 
 /// # Safety
 /// As `call`; `size` is NULL or writable.
-pub unsafe fn serialized_size<M: FmuModel, C: CSide>(
-    c: *mut c_void,
-    state: *mut c_void,
-    size: *mut usize,
-) -> C::Status {
+pub unsafe fn serialized_size<M: FmuModel, C: CSide>(c: *mut c_void, state: *mut c_void, size: *mut usize) -> Status {
     unsafe {
         call::<M, C>(c, Call::SerializeFmuState, |i| {
             let guid = i.guid();
@@ -441,7 +464,7 @@ pub unsafe fn serialize<M: FmuModel, C: CSide>(
     state: *mut c_void,
     bytes: *mut u8,
     size: usize,
-) -> C::Status {
+) -> Status {
     unsafe {
         call::<M, C>(c, Call::SerializeFmuState, |i| {
             let guid = i.guid();
@@ -450,7 +473,7 @@ pub unsafe fn serialize<M: FmuModel, C: CSide>(
             if target.len() < data.len() {
                 return Err(format!(
                     "serializedState has {size} bytes; {} asked for {}",
-                    C::SERIALIZED_SIZE,
+                    C::NAMES.serialized_size,
                     data.len()
                 )
                 .into());
@@ -468,7 +491,7 @@ pub unsafe fn deserialize<M: FmuModel, C: CSide>(
     bytes: *const u8,
     size: usize,
     state: *mut *mut c_void,
-) -> C::Status {
+) -> Status {
     unsafe {
         call::<M, C>(c, Call::DeserializeFmuState, |i| {
             let s = Snapshot::<M>::deserialize(slice(bytes, size, "serializedState")?, i.guid())?;
@@ -504,12 +527,12 @@ pub unsafe fn get_derivative<M: FmuModel, C: CSide>(
     seed: *const f64,
     sensitivity: *mut f64,
     n: DerivativeLengths,
-) -> C::Status {
+) -> Status {
     let (func, seed_len, sensitivity_len) = match which {
         Derivative::Directional => (Call::GetDirectionalDerivative, n.knowns, n.unknowns),
         Derivative::Adjoint => (Call::GetAdjointDerivative, n.unknowns, n.knowns),
     };
-    let [unknowns_name, knowns_name, seed_name, sensitivity_name] = C::DERIVATIVE_ARRAYS;
+    let [unknowns_name, knowns_name, seed_name, sensitivity_name] = C::NAMES.derivative_arrays;
     unsafe {
         call::<M, C>(c, func, |i| {
             if n.seed != seed_len || n.sensitivity != sensitivity_len {
@@ -537,7 +560,7 @@ pub unsafe fn completed_integrator_step<M: FmuModel, C: CSide, B: From<bool>>(
     c: *mut c_void,
     enter_event_mode: *mut B,
     terminate: *mut B,
-) -> C::Status {
+) -> Status {
     unsafe {
         call::<M, C>(c, Call::CompletedIntegratorStep, |i| {
             let (enter, terminate) = (out(enter_event_mode, "enterEventMode")?, out(terminate, "terminateSimulation")?);
@@ -550,15 +573,17 @@ pub unsafe fn completed_integrator_step<M: FmuModel, C: CSide, B: From<bool>>(
 
 /// # Safety
 /// As `call`.
-pub unsafe fn set_time<M: FmuModel, C: CSide>(c: *mut c_void, time: f64) -> C::Status {
+pub unsafe fn set_time<M: FmuModel, C: CSide>(c: *mut c_void, time: f64) -> Status {
     unsafe { call::<M, C>(c, Call::SetTime, |i| i.set_time(time)) }
 }
 
 /// # Safety
 /// As `call`; `x` holds `nx` elements.
-pub unsafe fn set_continuous_states<M: FmuModel, C: CSide>(c: *mut c_void, x: *const f64, nx: usize) -> C::Status {
+pub unsafe fn set_continuous_states<M: FmuModel, C: CSide>(c: *mut c_void, x: *const f64, nx: usize) -> Status {
     unsafe {
-        call::<M, C>(c, Call::SetContinuousStates, |i| i.set_continuous_states(slice(x, nx, C::CONTINUOUS_STATES)?))
+        call::<M, C>(c, Call::SetContinuousStates, |i| {
+            i.set_continuous_states(slice(x, nx, C::NAMES.continuous_states)?)
+        })
     }
 }
 
@@ -578,7 +603,7 @@ pub unsafe fn get_state_vector<M: FmuModel, C: CSide>(
     which: StateVector,
     values: *mut f64,
     n: usize,
-) -> C::Status {
+) -> Status {
     let func = match which {
         StateVector::States => Call::GetContinuousStates,
         StateVector::Derivatives => Call::GetDerivatives,

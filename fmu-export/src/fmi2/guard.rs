@@ -13,7 +13,7 @@ use crate::core::instance::{LogSink, LogStatus};
 use crate::core::logger::Category;
 use crate::core::model::{FmuModel, Interface};
 use crate::core::phase::Call;
-use crate::ffi::{c_text, out, text, CSide, Request};
+use crate::ffi::{c_text, out, text, ArgumentNames, CSide, Request};
 use crate::fmi2::phase::Fmi2;
 
 /// The importer's logger and its environment, copied at instantiation because the
@@ -26,7 +26,7 @@ pub struct CLogger {
 impl LogSink for CLogger {
     fn log(&self, instance_name: &str, status: LogStatus, category: Category, message: &str) {
         let (name, cat, msg) = (c_text(instance_name), c_text(category.name()), c_text(message));
-        let status = Fmi2::log_status(status);
+        let status = status.status();
         // SAFETY: the importer gave us this callback for exactly this use; the strings live
         // until it returns. '%' was escaped by the instance, so the message is a valid format.
         unsafe { (self.callback)(self.env, name.as_ptr(), status, cat.as_ptr(), msg.as_ptr()) }
@@ -34,16 +34,24 @@ impl LogSink for CLogger {
 }
 
 impl CSide for Fmi2 {
-    type Status = fmi2Status;
     type Sink = CLogger;
-    const STATUSES: [fmi2Status; 5] =
-        [fmi2Status_fmi2OK, fmi2Status_fmi2Warning, fmi2Status_fmi2Discard, fmi2Status_fmi2Error, fmi2Status_fmi2Fatal];
-    const VALUE_REFERENCES: &'static str = "vr";
-    const VALUES: &'static str = "value";
-    const CONTINUOUS_STATES: &'static str = "x";
-    const DERIVATIVE_ARRAYS: [&'static str; 4] = ["vUnknown_ref", "vKnown_ref", "dvKnown", "dvUnknown"];
-    const SERIALIZED_SIZE: &'static str = "fmi2SerializedFMUstateSize";
+    const NAMES: ArgumentNames = ArgumentNames {
+        value_references: "vr",
+        values: "value",
+        continuous_states: "x",
+        derivative_arrays: ["vUnknown_ref", "vKnown_ref", "dvKnown", "dvUnknown"],
+        serialized_size: "fmi2SerializedFMUstateSize",
+    };
 }
+
+// The numbering `ffi::Status` takes for both versions, proved of this version's constants.
+const _: () = assert!(crate::ffi::numbered_as_log_status(&[
+    fmi2Status_fmi2OK,
+    fmi2Status_fmi2Warning,
+    fmi2Status_fmi2Discard,
+    fmi2Status_fmi2Error,
+    fmi2Status_fmi2Fatal
+]));
 
 /// `ffi::call` for 2.0.
 ///

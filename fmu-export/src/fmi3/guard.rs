@@ -17,7 +17,7 @@ use crate::core::logger::Category;
 use crate::core::model::{output_derivative_order, FmuModel, Interface};
 use crate::core::phase::{Call, Phase};
 use crate::core::table::{Type, Value, Wire};
-use crate::ffi::{c_text, check_lengths, out, slice, slice_mut, text, CInstance, CSide, Request};
+use crate::ffi::{c_text, check_lengths, out, slice, slice_mut, text, ArgumentNames, CInstance, CSide, Request};
 use crate::fmi3::phase::Fmi3;
 
 /// The importer's logger, its intermediate-update callback (Co-Simulation, if it gave one)
@@ -35,7 +35,7 @@ impl LogSink for CLogger3 {
 
     fn log(&self, _instance_name: &str, status: LogStatus, category: Category, message: &str) {
         let (cat, msg) = (c_text(category.name()), c_text(message));
-        let status = Fmi3::log_status(status);
+        let status = status.status();
         // SAFETY: the importer gave us this callback for exactly this use; the strings live
         // until it returns.
         unsafe { (self.callback)(self.env, status, cat.as_ptr(), msg.as_ptr()) }
@@ -57,16 +57,24 @@ impl LogSink for CLogger3 {
 }
 
 impl CSide for Fmi3 {
-    type Status = fmi3Status;
     type Sink = CLogger3;
-    const STATUSES: [fmi3Status; 5] =
-        [fmi3Status_fmi3OK, fmi3Status_fmi3Warning, fmi3Status_fmi3Discard, fmi3Status_fmi3Error, fmi3Status_fmi3Fatal];
-    const VALUE_REFERENCES: &'static str = "valueReferences";
-    const VALUES: &'static str = "values";
-    const CONTINUOUS_STATES: &'static str = "continuousStates";
-    const DERIVATIVE_ARRAYS: [&'static str; 4] = ["unknowns", "knowns", "seed", "sensitivity"];
-    const SERIALIZED_SIZE: &'static str = "fmi3SerializedFMUStateSize";
+    const NAMES: ArgumentNames = ArgumentNames {
+        value_references: "valueReferences",
+        values: "values",
+        continuous_states: "continuousStates",
+        derivative_arrays: ["unknowns", "knowns", "seed", "sensitivity"],
+        serialized_size: "fmi3SerializedFMUStateSize",
+    };
 }
+
+// The numbering `ffi::Status` takes for both versions, proved of this version's constants.
+const _: () = assert!(crate::ffi::numbered_as_log_status(&[
+    fmi3Status_fmi3OK,
+    fmi3Status_fmi3Warning,
+    fmi3Status_fmi3Discard,
+    fmi3Status_fmi3Error,
+    fmi3Status_fmi3Fatal
+]));
 
 type CInstance3<M> = CInstance<M, Fmi3>;
 
@@ -272,7 +280,8 @@ pub unsafe fn get<M: FmuModel, T>(
     unsafe {
         call::<M>(c, Call::GetValues, |i| {
             check_lengths(n_vr, n_values)?;
-            let (vr, values) = (slice(vr, n_vr, Fmi3::VALUE_REFERENCES)?, slice_mut(values, n_values, Fmi3::VALUES)?);
+            let (vr, values) =
+                (slice(vr, n_vr, Fmi3::NAMES.value_references)?, slice_mut(values, n_values, Fmi3::NAMES.values)?);
             if wire == Wire3::Float64 && vr.iter().any(|&r| is_beyond_table::<M>(r)) {
                 get_with_time_and_indicators(i, vr, values, unwrap)
             } else {
@@ -424,8 +433,8 @@ pub unsafe fn get_output_derivatives<M: FmuModel>(
     unsafe {
         call::<M>(c, Call::GetOutputDerivatives, |i| {
             check_lengths(n_vr, n_values)?;
-            let vr = slice(vr, n_vr, Fmi3::VALUE_REFERENCES)?;
-            let (orders, out) = (slice(orders, n_vr, "orders")?, slice_mut(out, n_values, Fmi3::VALUES)?);
+            let vr = slice(vr, n_vr, Fmi3::NAMES.value_references)?;
+            let (orders, out) = (slice(orders, n_vr, "orders")?, slice_mut(out, n_values, Fmi3::NAMES.values)?);
             output_derivatives(i, vr, orders, out)
         })
     }
