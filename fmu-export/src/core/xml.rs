@@ -369,7 +369,9 @@ fn generation_tool() -> String {
 /// A document with the XML declaration, indented as every generated description is.
 pub(crate) fn xml(doc: &impl Serialize) -> String {
     let mut body = String::new();
-    let mut ser = quick_xml::se::Serializer::new(&mut body);
+    // The root named here, not by the type: a root with flattened attribute groups
+    // serializes as a map, which has no name of its own.
+    let mut ser = quick_xml::se::Serializer::with_root(&mut body, Some("fmiModelDescription")).expect("a valid name");
     ser.indent(' ', 2);
     doc.serialize(ser).expect("the model description serializes");
     format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n")
