@@ -12,7 +12,7 @@ use crate::model::nonlinear::{
 };
 use crate::model::{Chassis, Gradient, Inputs, ModelError, Params};
 use crate::variables::{Quantity, DYNAMICS_LINEAR, DYNAMICS_NONLINEAR, TABLE, UNITS};
-use fmu_export::fields::finite;
+use fmu_export::fields::{finite, RealFields};
 use fmu_export::{ByteReader, DefaultExperiment, FmuError, FmuModel, FmuResult, Notice, Table, Unit, Value};
 
 /// How long a value must stay back within its limit before an excursion counts as over [s of
@@ -155,25 +155,28 @@ fn integrator_tolerance(tolerance: Option<f64>) -> (f64, Option<FmuError>) {
 const LAGS: [usize; 3] = [ALPHA_F, ALPHA_R, AY_LT];
 const POSE: [usize; 3] = [X, Y, PSI];
 
-fn nl_field(p: &mut NonlinearParams, q: Quantity) -> Option<&mut f64> {
-    Some(match q {
-        Quantity::CgHeight => &mut p.cg_height,
-        Quantity::TrackFront => &mut p.track_front,
-        Quantity::TrackRear => &mut p.track_rear,
-        Quantity::RollStiffnessFrontShare => &mut p.roll_stiffness_front_share,
-        Quantity::MfShapeFront => &mut p.mf_shape[0],
-        Quantity::MfShapeRear => &mut p.mf_shape[1],
-        Quantity::MfCurvatureFront => &mut p.mf_curvature[0],
-        Quantity::MfCurvatureRear => &mut p.mf_curvature[1],
-        Quantity::LoadSensitivity => &mut p.load_sensitivity,
-        Quantity::RelaxationFront => &mut p.relaxation_front,
-        Quantity::RelaxationRear => &mut p.relaxation_rear,
-        Quantity::LoadTransferLag => &mut p.load_transfer_lag,
-        Quantity::StopStiffness => &mut p.stop_stiffness,
-        Quantity::StopDamping => &mut p.stop_damping,
-        Quantity::StopDampingOnset => &mut p.stop_damping_onset,
-        _ => return None,
-    })
+/// The nonlinear mode's own parameters.
+impl RealFields<Quantity> for NonlinearParams {
+    fn real_field(&mut self, q: Quantity) -> Option<&mut f64> {
+        Some(match q {
+            Quantity::CgHeight => &mut self.cg_height,
+            Quantity::TrackFront => &mut self.track_front,
+            Quantity::TrackRear => &mut self.track_rear,
+            Quantity::RollStiffnessFrontShare => &mut self.roll_stiffness_front_share,
+            Quantity::MfShapeFront => &mut self.mf_shape[0],
+            Quantity::MfShapeRear => &mut self.mf_shape[1],
+            Quantity::MfCurvatureFront => &mut self.mf_curvature[0],
+            Quantity::MfCurvatureRear => &mut self.mf_curvature[1],
+            Quantity::LoadSensitivity => &mut self.load_sensitivity,
+            Quantity::RelaxationFront => &mut self.relaxation_front,
+            Quantity::RelaxationRear => &mut self.relaxation_rear,
+            Quantity::LoadTransferLag => &mut self.load_transfer_lag,
+            Quantity::StopStiffness => &mut self.stop_stiffness,
+            Quantity::StopDamping => &mut self.stop_damping,
+            Quantity::StopDampingOnset => &mut self.stop_damping_onset,
+            _ => return None,
+        })
+    }
 }
 
 /// A nonlinear dual pass: at (x, u) in the direction (dx, du), the derivatives' and the
@@ -239,26 +242,29 @@ fn step_error(e: NonlinearError, time: f64, h: f64) -> FmuError {
     }
 }
 
-fn param_field(p: &mut Params, q: Quantity) -> Option<&mut f64> {
-    Some(match q {
-        Quantity::M => &mut p.m,
-        Quantity::Mb => &mut p.mb,
-        Quantity::Iz => &mut p.iz,
-        Quantity::Izb => &mut p.izb,
-        Quantity::A => &mut p.a,
-        Quantity::B => &mut p.b,
-        Quantity::Caf => &mut p.caf,
-        Quantity::Car => &mut p.car,
-        Quantity::Kb => &mut p.kb,
-        Quantity::Cb => &mut p.cb,
-        Quantity::Lc => &mut p.lc,
-        Quantity::E1 => &mut p.e1,
-        Quantity::E2 => &mut p.e2,
-        Quantity::PackStrokeMax => &mut p.pack_stroke_max,
-        Quantity::VxLow => &mut p.vx_low,
-        Quantity::AyLinearMax => &mut p.ay_linear_max,
-        _ => return None,
-    })
+/// The parameters of both modes, the linear model's.
+impl RealFields<Quantity> for Params {
+    fn real_field(&mut self, q: Quantity) -> Option<&mut f64> {
+        Some(match q {
+            Quantity::M => &mut self.m,
+            Quantity::Mb => &mut self.mb,
+            Quantity::Iz => &mut self.iz,
+            Quantity::Izb => &mut self.izb,
+            Quantity::A => &mut self.a,
+            Quantity::B => &mut self.b,
+            Quantity::Caf => &mut self.caf,
+            Quantity::Car => &mut self.car,
+            Quantity::Kb => &mut self.kb,
+            Quantity::Cb => &mut self.cb,
+            Quantity::Lc => &mut self.lc,
+            Quantity::E1 => &mut self.e1,
+            Quantity::E2 => &mut self.e2,
+            Quantity::PackStrokeMax => &mut self.pack_stroke_max,
+            Quantity::VxLow => &mut self.vx_low,
+            Quantity::AyLinearMax => &mut self.ay_linear_max,
+            _ => return None,
+        })
+    }
 }
 
 const RAD_TO_DEG: f64 = 180.0 / std::f64::consts::PI;
@@ -285,7 +291,7 @@ impl ChassisFmu {
                 Dynamics::Nonlinear => DYNAMICS_NONLINEAR,
             })),
             Quantity::X0 | Quantity::Y0 | Quantity::Yaw0 => Some(Value::Real(self.pose0[pose_slot(q)])),
-            _ => param_field(&mut p, q).or_else(|| nl_field(&mut nl, q)).map(|x| Value::Real(*x)),
+            _ => p.real_field(q).or_else(|| nl.real_field(q)).map(|x| Value::Real(*x)),
         }
     }
 
@@ -651,18 +657,17 @@ impl FmuModel for ChassisFmu {
                 self.chassis.set_params(p);
                 self.nonlinear_stale = true;
             }
-            (q, Value::Real(x)) => {
-                let x = finite(&format!("{q:?}"), x)?;
+            (q, value) => {
                 let mut p = *self.chassis.params();
-                if let Some(field) = param_field(&mut p, q) {
-                    *field = x;
+                if p.real_field(q).is_some() {
+                    p.set_field(q, value)?;
+                    // Only for a field of its own: set_params drops the linear model's cached matrices.
                     self.chassis.set_params(p);
                 } else {
-                    *nl_field(&mut self.nl, q).ok_or_else(|| format!("{q:?} is not settable"))? = x;
+                    self.nl.set_field(q, value)?;
                 }
                 self.nonlinear_stale = true;
             }
-            (q, other) => return Err(format!("{q:?} cannot take {other:?}").into()),
         }
         Ok(())
     }

@@ -5,6 +5,7 @@
 
 use std::f64::consts::PI;
 
+use fmu_export::core::rows::{at_least, between, real, typed};
 use fmu_export::{Causality, ContinuousState, Enumeration, Item, Table, Type, Unit, Variability, Variable};
 
 /// What a variable is on the model side.
@@ -100,52 +101,8 @@ use Causality::{CalculatedParameter as Calc, Input, Local, Output, Parameter};
 use Quantity as Q;
 use Variability::{Continuous, Discrete, Fixed, Tunable};
 
-// One argument per column of the table, so each row reads like a line of the table.
-#[allow(clippy::too_many_arguments)]
-const fn real(
-    vr: u32,
-    name: &'static str,
-    unit: &'static str,
-    display_unit: Option<&'static str>,
-    causality: Causality,
-    variability: Variability,
-    key: Quantity,
-    depends_on: &'static [&'static str],
-    description: &'static str,
-) -> Variable<Quantity> {
-    Variable { vr, name, ty: Type::real(unit, display_unit), causality, variability, description, depends_on, key }
-}
-
-/// The same row as a Boolean.
-const fn boolean(mut v: Variable<Quantity>) -> Variable<Quantity> {
-    v.ty = Type::Boolean;
-    v
-}
-
 /// No unit: for Booleans.
 const NO_UNIT: &str = "";
-
-/// A Real with a lower bound that importers can enforce in their parameter dialogs.
-const fn at_least(mut v: Variable<Quantity>, min: f64) -> Variable<Quantity> {
-    if let Type::Real { unit, display_unit, max, .. } = v.ty {
-        v.ty = Type::Real { unit, display_unit, min: Some(min), max };
-    }
-    v
-}
-
-/// A Real with both bounds.
-const fn between(mut v: Variable<Quantity>, min: f64, max: f64) -> Variable<Quantity> {
-    if let Type::Real { unit, display_unit, .. } = v.ty {
-        v.ty = Type::Real { unit, display_unit, min: Some(min), max: Some(max) };
-    }
-    v
-}
-
-/// The same row as an Enumeration of `e`.
-const fn enumeration(mut v: Variable<Quantity>, e: &'static Enumeration) -> Variable<Quantity> {
-    v.ty = Type::Enumeration(e);
-    v
-}
 
 const DEG: Option<&str> = Some("deg");
 const DEG_S: Option<&str> = Some("deg/s");
@@ -237,8 +194,8 @@ pub static VARIABLES: [Variable<Quantity>; 78] = [
     real(18, "alphaRear", "rad", DEG, Output, Continuous, Q::AlphaRear, REAR_SLIP, "Rear axle slip angle, (vy - b r)/vx; nonlinear mode: the lagged slip alphaRearLag"),
     real(19, "FyFront", "N", None, Output, Continuous, Q::FyFront, FRONT_FORCE, "Front axle lateral force, -Caf alphaFront; nonlinear mode: the two wheels' Magic Formula forces, in the wheel plane"),
     real(20, "FyRear", "N", None, Output, Continuous, Q::FyRear, REAR_FORCE, "Rear axle lateral force, -Car alphaRear; nonlinear mode: the two wheels' Magic Formula forces"),
-    boolean(real(30, "packStrokeExceeded", NO_UNIT, None, Output, Discrete, Q::PackStrokeExceeded, &["packAngle", "packStrokeMax", "packLocked"], "True while |packAngle| > packStrokeMax at the communication point: the pack would hit its cavity (nonlinear mode: it is on its end stop)")),
-    boolean(real(31, "linearRangeExceeded", NO_UNIT, None, Output, Discrete, Q::LinearRangeExceeded, LINEAR_RANGE, "True while |ay| > ayLinearMax at the communication point: linear tyres are no longer credible (never raised in the nonlinear mode, whose tyres saturate)")),
+    typed(real(30, "packStrokeExceeded", NO_UNIT, None, Output, Discrete, Q::PackStrokeExceeded, &["packAngle", "packStrokeMax", "packLocked"], "True while |packAngle| > packStrokeMax at the communication point: the pack would hit its cavity (nonlinear mode: it is on its end stop)"), Type::Boolean),
+    typed(real(31, "linearRangeExceeded", NO_UNIT, None, Output, Discrete, Q::LinearRangeExceeded, LINEAR_RANGE, "True while |ay| > ayLinearMax at the communication point: linear tyres are no longer credible (never raised in the nonlinear mode, whose tyres saturate)"), Type::Boolean),
     real(21, "x", "m", None, Output, Continuous, Q::PoseX, &["x"], "Position X of O on the ground (both modes), dX/dt = vx cos(yaw) - vy sin(yaw); starts at x0"),
     real(22, "y", "m", None, Output, Continuous, Q::PoseY, &["y"], "Position Y of O on the ground (both modes), dY/dt = vx sin(yaw) + vy cos(yaw); starts at y0"),
     real(23, "yaw", "rad", DEG, Output, Continuous, Q::Yaw, &["yaw"], "Heading psi of the body on the ground (both modes), dpsi/dt = yawRate; starts at yaw0"),
@@ -263,10 +220,10 @@ pub static VARIABLES: [Variable<Quantity>; 78] = [
     real(111, "e1", "m", None, Parameter, Fixed, Q::E1, &[], "Pack bearing Orb ahead of O along the body x axis"),
     real(112, "e2", "m", None, Parameter, Fixed, Q::E2, &[], "Pack centre of mass ahead of Orb along the pack x axis"),
     at_least(real(113, "packStrokeMax", "rad", DEG, Parameter, Tunable, Q::PackStrokeMax, &[], "Pack stroke: free angle in the cavity, a design limit that raises packStrokeExceeded"), 0.0),
-    boolean(real(114, "packLocked", NO_UNIT, None, Parameter, Fixed, Q::PackLocked, &[], "True: pack bolted to the body, the conventional fixed-pack chassis")),
+    typed(real(114, "packLocked", NO_UNIT, None, Parameter, Fixed, Q::PackLocked, &[], "True: pack bolted to the body, the conventional fixed-pack chassis"), Type::Boolean),
     at_least(real(115, "vxLow", "m/s", Some("km/h"), Parameter, Fixed, Q::VxLow, &[], "Low-speed regularisation: below it, tyre slip is divided by vxLow instead of vx"), 0.0),
     at_least(real(116, "ayLinearMax", "m/s2", Some("g"), Parameter, Tunable, Q::AyLinearMax, &[], "Lateral acceleration above which the linear tyre model is reported as out of range"), 0.0),
-    enumeration(real(117, "dynamics", NO_UNIT, None, Parameter, Fixed, Q::Dynamics, &[], "Which equations: linear (the paper's model, exact) or nonlinear (section 8 of the model spec: Magic Formula tyres, load transfer, tyre lag, end stop)"), &DYNAMICS),
+    typed(real(117, "dynamics", NO_UNIT, None, Parameter, Fixed, Q::Dynamics, &[], "Which equations: linear (the paper's model, exact) or nonlinear (section 8 of the model spec: Magic Formula tyres, load transfer, tyre lag, end stop)"), Type::Enumeration(&DYNAMICS)),
     real(118, "x0", "m", None, Parameter, Fixed, Q::X0, &[], "Initial position X of O on the ground"),
     real(119, "y0", "m", None, Parameter, Fixed, Q::Y0, &[], "Initial position Y of O on the ground"),
     real(120, "yaw0", "rad", DEG, Parameter, Fixed, Q::Yaw0, &[], "Initial heading on the ground"),

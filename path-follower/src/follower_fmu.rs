@@ -10,7 +10,8 @@ use crate::driver::{self, Gains, Params, Pose};
 use crate::line::{reference_line, LINE_MARGIN_DEFAULT};
 use crate::path::{self, Path};
 use crate::variables::{Quantity, COURSE_FILE, COURSE_ISO3888_1, COURSE_ISO3888_2, TABLE, UNITS};
-use fmu_export::{fields, ByteReader, DefaultExperiment, FmuError, FmuModel, FmuResult, Notice, Table, Unit, Value};
+use fmu_export::fields::RealFields;
+use fmu_export::{ByteReader, DefaultExperiment, FmuError, FmuModel, FmuResult, Notice, Table, Unit, Value};
 
 /// coneClearance on a course without cones (a path file): farther than any car is long, so a
 /// "no cone touched" test (clearance > 0) passes and a plot's axis shows it is not a distance.
@@ -156,7 +157,10 @@ impl FollowerFmu {
             .into())
         }
     }
+}
 
+/// The pose the inputs give and the parameters of the course and the driver are fields.
+impl RealFields<Quantity> for FollowerFmu {
     fn real_field(&mut self, q: Quantity) -> Option<&mut f64> {
         let p = &mut self.params;
         Some(match q {
@@ -273,7 +277,7 @@ impl FmuModel for FollowerFmu {
                 Ok(Value::Boolean(g.path.project([pose.x, pose.y]).s >= g.path.length()))
             }
             Quantity::CourseLength => real(self.geometry()?.length),
-            _ => fields::get_real(q, self.real_field(q)),
+            _ => self.get_field(q),
         }
     }
 
@@ -284,7 +288,7 @@ impl FmuModel for FollowerFmu {
         match (q, value) {
             (Quantity::Course, Value::Integer(i)) => self.course = i,
             (Quantity::PathFile, Value::String(s)) => self.path_file = s,
-            (_, v) => return fields::set_real(q, self.real_field(q), v),
+            (_, v) => return self.set_field(q, v),
         }
         Ok(())
     }

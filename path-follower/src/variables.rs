@@ -5,6 +5,7 @@
 
 use std::f64::consts::PI;
 
+use fmu_export::core::rows::{at_least, parameter, real, typed};
 use fmu_export::{Causality, ContinuousState, Enumeration, Item, Table, Type, Unit, Variability, Variable};
 
 /// What a variable is on the model side.
@@ -52,47 +53,6 @@ pub enum Quantity {
 use Causality::{CalculatedParameter as Calc, Input, Local, Output, Parameter};
 use Quantity as Q;
 use Variability::{Continuous, Discrete, Fixed};
-
-// One argument per column of the table, so each row reads like a line of the table.
-#[allow(clippy::too_many_arguments)]
-const fn real(
-    vr: u32,
-    name: &'static str,
-    unit: &'static str,
-    display_unit: Option<&'static str>,
-    causality: Causality,
-    variability: Variability,
-    key: Quantity,
-    depends_on: &'static [&'static str],
-    description: &'static str,
-) -> Variable<Quantity> {
-    Variable { vr, name, ty: Type::real(unit, display_unit), causality, variability, description, depends_on, key }
-}
-
-/// A fixed Real parameter.
-const fn parameter(
-    vr: u32,
-    name: &'static str,
-    unit: &'static str,
-    display_unit: Option<&'static str>,
-    key: Quantity,
-    description: &'static str,
-) -> Variable<Quantity> {
-    real(vr, name, unit, display_unit, Parameter, Fixed, key, &[], description)
-}
-
-/// A Real with a lower bound that importers can enforce in their parameter dialogs.
-const fn at_least(mut v: Variable<Quantity>, min: f64) -> Variable<Quantity> {
-    if let Type::Real { unit, display_unit, max, .. } = v.ty {
-        v.ty = Type::Real { unit, display_unit, min: Some(min), max };
-    }
-    v
-}
-
-const fn typed(mut v: Variable<Quantity>, ty: Type) -> Variable<Quantity> {
-    v.ty = ty;
-    v
-}
 
 const DEG: Option<&str> = Some("deg");
 const DEG_S: Option<&str> = Some("deg/s");

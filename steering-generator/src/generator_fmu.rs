@@ -4,7 +4,8 @@
 
 use crate::signal::Signal;
 use crate::variables::{Quantity, TABLE, UNITS};
-use fmu_export::{fields, ByteReader, DefaultExperiment, FmuModel, FmuResult, Notice, Table, Unit, Value};
+use fmu_export::fields::RealFields;
+use fmu_export::{ByteReader, DefaultExperiment, FmuModel, FmuResult, Notice, Table, Unit, Value};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct GeneratorFmu {
@@ -16,25 +17,28 @@ pub struct GeneratorFmu {
     time: f64,
 }
 
-fn field(s: &mut Signal, q: Quantity) -> Option<&mut f64> {
-    Some(match q {
-        Quantity::Offset => &mut s.offset,
-        Quantity::StartTime => &mut s.start_time,
-        Quantity::StepAmplitude => &mut s.step_amplitude,
-        Quantity::RampAmplitude => &mut s.ramp_amplitude,
-        Quantity::RampDuration => &mut s.ramp_duration,
-        Quantity::SineAmplitude => &mut s.sine_amplitude,
-        Quantity::SineFrequency => &mut s.sine_frequency,
-        Quantity::ChirpAmplitude => &mut s.chirp_amplitude,
-        Quantity::ChirpStartFrequency => &mut s.chirp_start_frequency,
-        Quantity::ChirpEndFrequency => &mut s.chirp_end_frequency,
-        Quantity::ChirpDuration => &mut s.chirp_duration,
-        Quantity::SineWithDwellAmplitude => &mut s.sine_with_dwell_amplitude,
-        Quantity::SineWithDwellFrequency => &mut s.sine_with_dwell_frequency,
-        Quantity::DwellTime => &mut s.dwell_time,
-        Quantity::SteeringRatio => &mut s.steering_ratio,
-        Quantity::Delta | Quantity::SteeringWheelAngle => return None,
-    })
+/// Every parameter is a field of the signal.
+impl RealFields<Quantity> for Signal {
+    fn real_field(&mut self, q: Quantity) -> Option<&mut f64> {
+        Some(match q {
+            Quantity::Offset => &mut self.offset,
+            Quantity::StartTime => &mut self.start_time,
+            Quantity::StepAmplitude => &mut self.step_amplitude,
+            Quantity::RampAmplitude => &mut self.ramp_amplitude,
+            Quantity::RampDuration => &mut self.ramp_duration,
+            Quantity::SineAmplitude => &mut self.sine_amplitude,
+            Quantity::SineFrequency => &mut self.sine_frequency,
+            Quantity::ChirpAmplitude => &mut self.chirp_amplitude,
+            Quantity::ChirpStartFrequency => &mut self.chirp_start_frequency,
+            Quantity::ChirpEndFrequency => &mut self.chirp_end_frequency,
+            Quantity::ChirpDuration => &mut self.chirp_duration,
+            Quantity::SineWithDwellAmplitude => &mut self.sine_with_dwell_amplitude,
+            Quantity::SineWithDwellFrequency => &mut self.sine_with_dwell_frequency,
+            Quantity::DwellTime => &mut self.dwell_time,
+            Quantity::SteeringRatio => &mut self.steering_ratio,
+            Quantity::Delta | Quantity::SteeringWheelAngle => return None,
+        })
+    }
 }
 
 impl GeneratorFmu {
@@ -97,12 +101,11 @@ step; during initialization it is the signal at the startTime of fmi2SetupExperi
             }
             return Ok(Value::Real(value));
         }
-        let mut s = self.signal;
-        fields::get_real(q, field(&mut s, q))
+        self.signal.get_field(q)
     }
 
     fn set(&mut self, q: Quantity, value: Value) -> FmuResult {
-        fields::set_real(q, field(&mut self.signal, q), value)
+        self.signal.set_field(q, value)
     }
 
     fn validate(&self) -> FmuResult {
@@ -154,6 +157,15 @@ mod tests {
         VARIABLES.iter().find(|v| v.name == name).unwrap_or_else(|| panic!("no {name}")).key
     }
 
+    /// A fresh generator with the parameters of `parameters`, by name, set.
+    fn with(parameters: &[(&str, f64)]) -> GeneratorFmu {
+        let mut m = GeneratorFmu::new();
+        for &(name, x) in parameters {
+            m.set(key(name), Value::Real(x)).unwrap();
+        }
+        m
+    }
+
     fn delta(m: &mut GeneratorFmu) -> f64 {
         match m.get(Quantity::Delta).unwrap() {
             Value::Real(x) => x,
@@ -173,9 +185,7 @@ mod tests {
 
     #[test]
     fn delta_is_the_signal_at_the_end_of_the_last_step() {
-        let mut m = GeneratorFmu::new();
-        m.set(key("sineAmplitude"), Value::Real(0.1)).unwrap();
-        m.set(key("startTime"), Value::Real(0.0)).unwrap();
+        let mut m = with(&[("sineAmplitude", 0.1), ("startTime", 0.0)]);
         assert_eq!(delta(&mut m), 0.0, "before the first step: the signal at t = 0");
         let h = 0.01;
         for k in 0..200 {
@@ -187,9 +197,7 @@ mod tests {
 
     #[test]
     fn steering_wheel_angle_is_delta_times_the_ratio() {
-        let mut m = GeneratorFmu::new();
-        m.set(key("sineWithDwellAmplitude"), Value::Real(1.69)).unwrap();
-        m.set(key("startTime"), Value::Real(0.0)).unwrap();
+        let mut m = with(&[("sineWithDwellAmplitude", 1.69), ("startTime", 0.0)]);
         // A quarter period of 0.7 Hz in: the crest, 1.69 rad at the wheel over 16.9 at the road.
         m.do_step(0.0, 5.0 / 14.0, &mut |_| ()).unwrap();
         assert!((delta(&mut m) - 0.1).abs() < 1e-15);
@@ -211,18 +219,14 @@ mod tests {
 
     #[test]
     fn invalid_parameter_sets_fail_validation() {
-        let mut m = GeneratorFmu::new();
-        assert!(m.validate().is_ok());
-        m.set(key("rampDuration"), Value::Real(0.0)).unwrap();
-        let e = m.validate().unwrap_err();
+        assert!(GeneratorFmu::new().validate().is_ok());
+        let e = with(&[("rampDuration", 0.0)]).validate().unwrap_err();
         assert!(e.message.contains("rampDuration"), "{e}");
     }
 
     #[test]
     fn an_overflowing_sum_is_refused_not_returned() {
-        let mut m = GeneratorFmu::new();
-        m.set(key("stepAmplitude"), Value::Real(1e308)).unwrap();
-        m.set(key("offset"), Value::Real(1e308)).unwrap();
+        let mut m = with(&[("stepAmplitude", 1e308), ("offset", 1e308)]);
         m.do_step(0.0, 1.0, &mut |_| ()).unwrap();
         let e = m.get(Quantity::Delta).unwrap_err();
         assert!(e.message.contains("inf"), "{e}");
@@ -230,9 +234,7 @@ mod tests {
 
     #[test]
     fn internal_state_round_trips_and_refuses_damage() {
-        let mut m = GeneratorFmu::new();
-        m.set(key("chirpAmplitude"), Value::Real(0.05)).unwrap();
-        m.set(key("chirpDuration"), Value::Real(3.0)).unwrap();
+        let mut m = with(&[("chirpAmplitude", 0.05), ("chirpDuration", 3.0)]);
         m.do_step(0.0, 1.25, &mut |_| ()).unwrap();
         let mut bytes = Vec::new();
         m.write_internal_state(&mut bytes);

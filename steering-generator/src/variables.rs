@@ -5,7 +5,10 @@
 
 use std::f64::consts::PI;
 
-use fmu_export::{Causality, Table, Type, Unit, Variability, Variable};
+use fmu_export::core::rows::{at_least, parameter, real};
+use fmu_export::{Causality, Table, Unit, Variability, Variable};
+use Causality::Output;
+use Variability::Continuous;
 
 /// What a variable is on the model side.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -33,40 +36,10 @@ use Quantity as Q;
 
 const DEG: Option<&str> = Some("deg");
 
-/// A fixed Real parameter: set before initialization, constant during the run, so the
-/// signal is one function of time from start to end.
-const fn parameter(
-    vr: u32,
-    name: &'static str,
-    unit: &'static str,
-    key: Quantity,
-    description: &'static str,
-) -> Variable<Quantity> {
-    Variable {
-        vr,
-        name,
-        ty: Type::real(unit, None),
-        causality: Causality::Parameter,
-        variability: Variability::Fixed,
-        description,
-        depends_on: &[],
-        key,
-    }
-}
-
-/// An angle parameter, in rad and shown in deg.
+/// An angle parameter, in rad and shown in deg. Every parameter is fixed, so the signal is
+/// one function of time from start to end.
 const fn angle(vr: u32, name: &'static str, key: Quantity, description: &'static str) -> Variable<Quantity> {
-    let mut v = parameter(vr, name, "rad", key, description);
-    v.ty = Type::real("rad", DEG);
-    v
-}
-
-/// A Real parameter that cannot be negative, a bound importers can enforce in their dialogs.
-const fn non_negative(mut v: Variable<Quantity>) -> Variable<Quantity> {
-    if let Type::Real { unit, display_unit, max, .. } = v.ty {
-        v.ty = Type::Real { unit, display_unit, min: Some(0.0), max };
-    }
-    v
+    parameter(vr, name, "rad", DEG, key, description)
 }
 
 /// What `delta` is computed from at initialization: every parameter (it has no input).
@@ -91,43 +64,25 @@ const ALL_PARAMETERS: &[&str] = &[
 // One row per line, like a table.
 #[rustfmt::skip]
 pub static VARIABLES: [Variable<Quantity>; 17] = [
-    Variable {
-        vr: 1,
-        name: "delta",
-        ty: Type::real("rad", DEG),
-        causality: Causality::Output,
-        variability: Variability::Continuous,
-        description: "Front wheel steer angle, positive to the left: offset + step + ramp + sine + sweep + sine with dwell, each from startTime; \
-                      at a communication point t exactly its value at t",
-        depends_on: ALL_PARAMETERS,
-        key: Q::Delta,
-    },
-    Variable {
-        vr: 2,
-        name: "steeringWheelAngle",
-        ty: Type::real("rad", DEG),
-        causality: Causality::Output,
-        variability: Variability::Continuous,
-        description: "Steering-wheel angle that turns the front wheels by delta: delta steeringRatio",
-        depends_on: ALL_PARAMETERS,
-        key: Q::SteeringWheelAngle,
-    },
+    real(1, "delta", "rad", DEG, Output, Continuous, Q::Delta, ALL_PARAMETERS, "Front wheel steer angle, positive to the left: offset + step + ramp + sine + sweep + sine with dwell, each from startTime; \
+                                                                             at a communication point t exactly its value at t"),
+    real(2, "steeringWheelAngle", "rad", DEG, Output, Continuous, Q::SteeringWheelAngle, ALL_PARAMETERS, "Steering-wheel angle that turns the front wheels by delta: delta steeringRatio"),
     angle(100, "offset", Q::Offset, "Constant added for all time, before startTime too"),
-    parameter(101, "startTime", "s", Q::StartTime, "Time at which the step, ramp, sine and sweep begin (each is 0 before)"),
+    parameter(101, "startTime", "s", None, Q::StartTime, "Time at which the step, ramp, sine and sweep begin (each is 0 before)"),
     angle(102, "stepAmplitude", Q::StepAmplitude, "Step: this value from startTime on (0: no step)"),
     angle(103, "rampAmplitude", Q::RampAmplitude, "Ramp: rises linearly from 0 at startTime to this value at startTime + rampDuration, then holds (0: no ramp)"),
-    non_negative(parameter(104, "rampDuration", "s", Q::RampDuration, "Ramp: time to reach rampAmplitude (> 0); the steer rate is rampAmplitude / rampDuration")),
+    at_least(parameter(104, "rampDuration", "s", None, Q::RampDuration, "Ramp: time to reach rampAmplitude (> 0); the steer rate is rampAmplitude / rampDuration"), 0.0),
     angle(105, "sineAmplitude", Q::SineAmplitude, "Sine: sineAmplitude sin(2 pi sineFrequency (t - startTime)) from startTime on (0: no sine)"),
-    non_negative(parameter(106, "sineFrequency", "Hz", Q::SineFrequency, "Sine: frequency")),
+    at_least(parameter(106, "sineFrequency", "Hz", None, Q::SineFrequency, "Sine: frequency"), 0.0),
     angle(107, "chirpAmplitude", Q::ChirpAmplitude, "Linear sine sweep: amplitude (0: no sweep)"),
-    non_negative(parameter(108, "chirpStartFrequency", "Hz", Q::ChirpStartFrequency, "Linear sine sweep: frequency at startTime")),
-    non_negative(parameter(109, "chirpEndFrequency", "Hz", Q::ChirpEndFrequency, "Linear sine sweep: frequency reached at startTime + chirpDuration and held afterwards")),
-    non_negative(parameter(110, "chirpDuration", "s", Q::ChirpDuration, "Linear sine sweep: time in which the frequency runs from chirpStartFrequency to chirpEndFrequency (> 0)")),
+    at_least(parameter(108, "chirpStartFrequency", "Hz", None, Q::ChirpStartFrequency, "Linear sine sweep: frequency at startTime"), 0.0),
+    at_least(parameter(109, "chirpEndFrequency", "Hz", None, Q::ChirpEndFrequency, "Linear sine sweep: frequency reached at startTime + chirpDuration and held afterwards"), 0.0),
+    at_least(parameter(110, "chirpDuration", "s", None, Q::ChirpDuration, "Linear sine sweep: time in which the frequency runs from chirpStartFrequency to chirpEndFrequency (> 0)"), 0.0),
     angle(111, "sineWithDwellAmplitude", Q::SineWithDwellAmplitude, "Sine with dwell (FMVSS 126, UN R140, ISO 19365): steering-wheel angle amplitude; delta's is this / steeringRatio. \
                                                                       Up to this at a quarter period, down to minus this at three quarters, held for dwellTime, back to 0 at 1 / sineWithDwellFrequency + dwellTime after startTime (0: none)"),
-    non_negative(parameter(112, "sineWithDwellFrequency", "Hz", Q::SineWithDwellFrequency, "Sine with dwell: frequency (> 0; the standard's 0.7 Hz)")),
-    non_negative(parameter(113, "dwellTime", "s", Q::DwellTime, "Sine with dwell: time the second peak is held (the standard's 0.5 s)")),
-    non_negative(parameter(114, "steeringRatio", "1", Q::SteeringRatio, "Steering-wheel angle over front wheel steer angle (> 0); the PathFollower driver's default")),
+    at_least(parameter(112, "sineWithDwellFrequency", "Hz", None, Q::SineWithDwellFrequency, "Sine with dwell: frequency (> 0; the standard's 0.7 Hz)"), 0.0),
+    at_least(parameter(113, "dwellTime", "s", None, Q::DwellTime, "Sine with dwell: time the second peak is held (the standard's 0.5 s)"), 0.0),
+    at_least(parameter(114, "steeringRatio", "1", None, Q::SteeringRatio, "Steering-wheel angle over front wheel steer angle (> 0); the PathFollower driver's default"), 0.0),
 ];
 
 /// The generator has no continuous states: Co-Simulation only.

@@ -3,8 +3,9 @@
 //! runs it through the shared phases ([`phase`]), keeps its time ([`time`]), values and FMU
 //! snapshots ([`snapshot`], read with [`bytes`]); [`xml`] writes the parts of
 //! modelDescription.xml both versions share, [`documentation`] the FMU's page; [`logger`],
-//! [`resources`], [`error`] and [`fields`] serve them all. Safe Rust only: no module here
-//! touches a pointer or knows a version's C types.
+//! [`resources`], [`error`] and [`fields`] serve them all; a model writes its table's rows
+//! with [`rows`]. Safe Rust only: no module here touches a pointer or knows a version's C
+//! types.
 #![forbid(unsafe_code)]
 
 pub mod bytes;
@@ -16,6 +17,7 @@ pub mod logger;
 pub mod model;
 pub mod phase;
 pub mod resources;
+pub mod rows;
 pub mod snapshot;
 pub mod table;
 pub mod time;
