@@ -5,9 +5,10 @@
 #[path = "../../tests/support/packaged_fmu.rs"]
 mod packaged_fmu;
 
-packaged_fmu_tests! {
+generated_files_tests! {
     model: steering_generator,
     identifier: "SteeringGenerator",
     env: "STEERING_FMU_PATH",
+    env3: "STEERING_FMU3_PATH",
     root: concat!(env!("CARGO_MANIFEST_DIR"), "/.."),
 }

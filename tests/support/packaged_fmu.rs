@@ -1,7 +1,8 @@
-// What the tests of every FMU of the workspace check in a packaged FMU: its files, and that
-// its binary exports the 44 functions (75 for the FMI 3.0 binary) of the FMI 2.0 standard's headers (the common ones,
-// Co-Simulation's and Model Exchange's, as fmi2Functions.h declares them; written from the
-// standard, not from exports.rs).
+// What the tests of every FMU of the workspace check in its generated and packaged files
+// (`generated_files_tests!`): the committed files are the generated ones, the packaged FMUs
+// hold them, and each binary exports the functions of its version's standard headers: the 44
+// of fmi2Functions.h (the common ones, Co-Simulation's and Model Exchange's) and the 75 of
+// fmi3Functions.h, written from the standard, not from exports.rs.
 
 #[rustfmt::skip]
 pub const STANDARD_FUNCTIONS: [&str; 44] = [
@@ -83,65 +84,93 @@ fn assert_exports_exactly(so: &[u8], functions: &[&str]) {
     assert_eq!(exported, expected);
 }
 
-/// The FMI 3.0 files of the FMU `identifier` whose committed description is below
-/// `crate_dir` and whose packaged FMU is below `root` (the workspace): the committed
-/// description is the one `M` generates, and fmus/fmi3/<identifier>.fmu holds that description
-/// and a binary exporting exactly the 75 fmi3 functions.
-#[allow(dead_code)] // platform_binaries.rs includes this file too
-pub fn assert_fmi3_files_are_current<M: fmu_export::FmuModel>(
-    crate_dir: &std::path::Path,
-    root: &std::path::Path,
-    identifier: &str,
-) {
-    let generated = fmu_export::fmi3::description::model_description::<M>();
-    let committed = crate_dir.join("modelDescription/fmi3/modelDescription.xml");
-    assert!(
-        std::fs::read_to_string(&committed).unwrap_or_default() == generated,
-        "{} is out of date: run `cargo xtask fmu` and commit it",
-        committed.display()
-    );
-    let fmu = root.join(format!("fmus/fmi3/{identifier}.fmu"));
-    assert!(fmu.exists(), "{} is missing: run `cargo xtask fmu`", fmu.display());
-    assert!(entry(&fmu, "modelDescription.xml") == generated.as_bytes(), "{} is stale", fmu.display());
-    assert_exports_exactly_the_fmi3_functions(&entry(&fmu, &format!("binaries/x86_64-linux/{identifier}.so")));
+/// The packaged FMU `default` (a path below the workspace `root`), or the file the
+/// environment variable `env` names; it must exist.
+pub fn packaged(env: &str, root: &str, default: &str) -> std::path::PathBuf {
+    let path =
+        std::env::var_os(env).map(std::path::PathBuf::from).unwrap_or_else(|| std::path::Path::new(root).join(default));
+    assert!(path.exists(), "{} is missing: run `cargo xtask fmu` first", path.display());
+    path
 }
 
-/// The tests every FMU of the workspace has for its generated and packaged files, for the
-/// crate `$model` (its `model_description()`, `variables::VARIABLES` and `ExportedModel`) whose
-/// FMU is fmus/<$identifier>.fmu of the workspace at `$root`, or the file `$env` names.
-/// Defines `fmu_entry(name)` for the crate's own further checks.
+/// Asserts that the committed file `path` below `crate_dir` is `generated`, as `cargo xtask
+/// fmu` writes it.
+pub fn assert_committed_is_generated(crate_dir: &std::path::Path, path: &str, generated: &str) {
+    let path = crate_dir.join(path);
+    let committed = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(committed == generated, "{} is out of date: run `cargo xtask fmu` and commit it", path.display());
+}
+
+/// Asserts that the variable table of the README at `readme`, between the line `begin` and
+/// the end marker, is the one `M` generates; `refresh` says how to bring it up to date.
+#[allow(dead_code)] // an FMU crate without a README table has no use for it
+pub fn assert_readme_table_is_generated<M: fmu_export::FmuModel>(readme: &std::path::Path, begin: &str, refresh: &str) {
+    let text = std::fs::read_to_string(readme).unwrap_or_else(|e| panic!("{}: {e}", readme.display()));
+    let begin = format!("{begin}\n");
+    let (start, end) =
+        (text.find(&begin).expect("begin marker"), text.find("<!-- variables:end -->").expect("end marker"));
+    assert!(
+        text[start + begin.len()..end] == fmu_export::documentation::variables_markdown::<M>(),
+        "{}'s variable table is out of date: {refresh}",
+        readme.display()
+    );
+}
+
+/// The tests every FMU crate of the workspace has for its generated and packaged files, for
+/// the crate `$model` (its `model_description()`, `variables::VARIABLES` and `ExportedModel`):
+/// the committed model descriptions of both FMI versions are the generated ones, and so are
+/// those in its FMUs, fmus/<$identifier>.fmu and fmus/fmi3/<$identifier>.fmu of the workspace
+/// at `$root` (or the files `$env` and `$env3` name), whose pages document every variable and
+/// whose binaries export exactly the standard's functions; with `readme`, the crate's README's
+/// variable table, below the marker line `begin`, is the generated one (`refresh` says how to
+/// refresh it).
+///
+/// Defines `crate_dir()`, `fmu_entry(name)` and `fmu3_entry(name)` for the crate's own further
+/// checks.
 #[allow(unused_macros)] // platform_binaries.rs includes this file too
-macro_rules! packaged_fmu_tests {
-    (model: $model:ident, identifier: $identifier:literal, env: $env:literal, root: $root:expr $(,)?) => {
+macro_rules! generated_files_tests {
+    (
+        model: $model:ident,
+        identifier: $identifier:literal,
+        env: $env:literal,
+        env3: $env3:literal,
+        root: $root:expr
+        $(, readme: $readme:literal, begin: $begin:literal, refresh: $refresh:literal)?
+        $(,)?
+    ) => {
         fn crate_dir() -> &'static std::path::Path {
             std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         }
 
+        /// The file `name` of the packaged FMI 2.0 FMU.
         fn fmu_entry(name: &str) -> Vec<u8> {
-            let path = std::env::var_os($env)
-                .map(std::path::PathBuf::from)
-                .unwrap_or_else(|| std::path::Path::new($root).join(concat!("fmus/", $identifier, ".fmu")));
-            assert!(path.exists(), "{} is missing: run `cargo xtask fmu` first", path.display());
-            packaged_fmu::entry(&path, name)
+            packaged_fmu::entry(&packaged_fmu::packaged($env, $root, concat!("fmus/", $identifier, ".fmu")), name)
+        }
+
+        /// The file `name` of the packaged FMI 3.0 FMU.
+        fn fmu3_entry(name: &str) -> Vec<u8> {
+            packaged_fmu::entry(&packaged_fmu::packaged($env3, $root, concat!("fmus/fmi3/", $identifier, ".fmu")), name)
+        }
+
+        fn fmi3_model_description() -> String {
+            fmu_export::fmi3::description::model_description::<$model::ExportedModel>()
         }
 
         #[test]
         fn committed_model_description_is_the_generated_one() {
-            let path = crate_dir().join("modelDescription/modelDescription.xml");
-            let committed = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            assert!(
-                committed == $model::model_description(),
-                "{} is out of date: run `cargo xtask fmu` and commit it",
-                path.display()
+            packaged_fmu::assert_committed_is_generated(
+                crate_dir(),
+                "modelDescription/modelDescription.xml",
+                &$model::model_description(),
             );
         }
 
         #[test]
-        fn fmi3_files_are_current() {
-            packaged_fmu::assert_fmi3_files_are_current::<$model::ExportedModel>(
+        fn committed_fmi3_model_description_is_the_generated_one() {
+            packaged_fmu::assert_committed_is_generated(
                 crate_dir(),
-                std::path::Path::new($root),
-                $identifier,
+                "modelDescription/fmi3/modelDescription.xml",
+                &fmi3_model_description(),
             );
         }
 
@@ -159,6 +188,20 @@ macro_rules! packaged_fmu_tests {
         }
 
         #[test]
+        fn packaged_fmi3_fmu_holds_the_current_description_and_documentation() {
+            let description = String::from_utf8(fmu3_entry("modelDescription.xml")).unwrap();
+            assert!(
+                description == fmi3_model_description(),
+                concat!("the packaged fmi3/", $identifier, ".fmu is stale: run `cargo xtask fmu`")
+            );
+            let html = String::from_utf8(fmu3_entry("documentation/index.html")).unwrap();
+            assert!(html.contains("FMI 3.0.") && !html.contains("FMI 2.0"), "the page names the file's version");
+            for v in $model::variables::VARIABLES.iter() {
+                assert!(html.contains(&format!("<code>{}</code>", v.name)), "documentation lacks {}", v.name);
+            }
+        }
+
+        #[test]
         fn packaged_binary_exports_exactly_the_standard_functions() {
             // The fmi-sys logger would be exported too without the link shim of cargo xtask fmu.
             packaged_fmu::assert_exports_exactly_the_standard_functions(&fmu_entry(concat!(
@@ -167,5 +210,25 @@ macro_rules! packaged_fmu_tests {
                 ".so"
             )));
         }
+
+        #[test]
+        fn packaged_fmi3_binary_exports_exactly_the_fmi3_functions() {
+            packaged_fmu::assert_exports_exactly_the_fmi3_functions(&fmu3_entry(concat!(
+                "binaries/x86_64-linux/",
+                $identifier,
+                ".so"
+            )));
+        }
+
+        $(
+            #[test]
+            fn readme_variable_table_is_the_generated_one() {
+                packaged_fmu::assert_readme_table_is_generated::<$model::ExportedModel>(
+                    &crate_dir().join($readme),
+                    $begin,
+                    $refresh,
+                );
+            }
+        )?
     };
 }
