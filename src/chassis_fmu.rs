@@ -658,10 +658,11 @@ impl FmuModel for ChassisFmu {
                 self.nonlinear_stale = true;
             }
             (q, value) => {
+                // A nonlinear parameter leaves the linear model alone: set_params would drop its
+                // cached matrices.
                 let mut p = *self.chassis.params();
                 if p.real_field(q).is_some() {
                     p.set_field(q, value)?;
-                    // Only for a field of its own: set_params drops the linear model's cached matrices.
                     self.chassis.set_params(p);
                 } else {
                     self.nl.set_field(q, value)?;
