@@ -521,13 +521,8 @@ impl FmuModel for ChassisFmu {
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
     const DOCUMENTATION: &'static str = include_str!("documentation.html");
 
-    fn table() -> &'static Table<Quantity> {
-        &TABLE
-    }
-
-    fn units() -> &'static [Unit] {
-        &UNITS
-    }
+    const TABLE: &'static Table<Quantity> = &TABLE;
+    const UNITS: &'static [Unit] = &UNITS;
 
     fn default_experiment() -> DefaultExperiment {
         DefaultExperiment { start_time: 0.0, stop_time: 5.0, step_size: 1e-3 }
@@ -693,11 +688,7 @@ impl FmuModel for ChassisFmu {
                 ));
             }
         }
-        if problems.is_empty() {
-            Ok(())
-        } else {
-            Err(FmuError::error(problems.join("; ")))
-        }
+        fmu_export::core::error::all_of(problems)
     }
 
     // Inlined into fmi2DoStep: one call frame less on the path a master takes millions of times.

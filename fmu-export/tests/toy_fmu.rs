@@ -92,12 +92,8 @@ impl FmuModel for Toy {
     const DESCRIPTION: &'static str = "A model with a variable of every type";
     const VERSION: &'static str = "1";
 
-    fn table() -> &'static Table<Key> {
-        &TABLE
-    }
-    fn units() -> &'static [Unit] {
-        &UNITS
-    }
+    const TABLE: &'static Table<Key> = &TABLE;
+    const UNITS: &'static [Unit] = &UNITS;
     fn default_experiment() -> DefaultExperiment {
         DefaultExperiment { start_time: 0.0, stop_time: 1.0, step_size: 0.1 }
     }

@@ -217,13 +217,8 @@ impl FmuModel for FollowerFmu {
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
     const DOCUMENTATION: &'static str = include_str!("documentation.html");
 
-    fn table() -> &'static Table<Quantity> {
-        &TABLE
-    }
-
-    fn units() -> &'static [Unit] {
-        &UNITS
-    }
+    const TABLE: &'static Table<Quantity> = &TABLE;
+    const UNITS: &'static [Unit] = &UNITS;
 
     fn default_experiment() -> DefaultExperiment {
         // The ISO 3888-1 course at 100 km/h with a run-up: about 6 s.
@@ -307,11 +302,7 @@ impl FmuModel for FollowerFmu {
         if self.course == COURSE_FILE && self.path_file.is_empty() {
             problems.push("course = file needs a pathFile".into());
         }
-        if problems.is_empty() {
-            Ok(())
-        } else {
-            Err(problems.join("; ").into())
-        }
+        fmu_export::core::error::all_of(problems)
     }
 
     fn initialize(&mut self) -> FmuResult {

@@ -73,13 +73,8 @@ and ISO 19365, 0.7 Hz and 0.5 s by default; completion of steer at P + D after s
 step; during initialization it is the signal at the startTime of fmi2SetupExperiment.</p>
 ";
 
-    fn table() -> &'static Table<Quantity> {
-        &TABLE
-    }
-
-    fn units() -> &'static [Unit] {
-        &UNITS
-    }
+    const TABLE: &'static Table<Quantity> = &TABLE;
+    const UNITS: &'static [Unit] = &UNITS;
 
     fn default_experiment() -> DefaultExperiment {
         // The chassis's: the two are meant to run together.
@@ -110,11 +105,7 @@ step; during initialization it is the signal at the startTime of fmi2SetupExperi
 
     fn validate(&self) -> FmuResult {
         let problems = self.signal.problems();
-        if problems.is_empty() {
-            Ok(())
-        } else {
-            Err(problems.join("; ").into())
-        }
+        fmu_export::core::error::all_of(problems)
     }
 
     fn setup_experiment(&mut self, start_time: f64, _tolerance: Option<f64>) -> FmuResult {

@@ -79,3 +79,13 @@ impl From<&str> for FmuError {
 }
 
 pub type FmuResult<T = ()> = Result<T, FmuError>;
+
+/// Success if nothing is wrong, else one error that lists every problem: what a model's
+/// `validate` reports, so that a user mends all of them at once.
+pub fn all_of(problems: Vec<String>) -> FmuResult {
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(FmuError::error(problems.join("; ")))
+    }
+}

@@ -52,8 +52,18 @@ pub trait FmuModel: Clone + 'static {
     /// validity, sources), placed between the description and the generated variable table.
     const DOCUMENTATION: &'static str = "";
 
-    fn table() -> &'static Table<Self::Key>;
-    fn units() -> &'static [Unit];
+    /// The variables, which drive everything the boundary does with the model.
+    const TABLE: &'static Table<Self::Key>;
+    /// The units and display units the table's variables use.
+    const UNITS: &'static [Unit];
+
+    fn table() -> &'static Table<Self::Key> {
+        Self::TABLE
+    }
+
+    fn units() -> &'static [Unit] {
+        Self::UNITS
+    }
     fn default_experiment() -> DefaultExperiment;
 
     /// The model with every start value.
