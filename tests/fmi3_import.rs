@@ -18,12 +18,12 @@ use fmi::fmi3::import::Fmi3Import;
 use fmi::fmi3::{CoSimulation, Common, Fmi3Model, GetSet, ModelExchange};
 use fmi::traits::FmiImport;
 
+#[allow(dead_code)]
+#[path = "support/packaged_fmu.rs"]
+mod support;
+
 fn packaged_fmu() -> PathBuf {
-    let path = std::env::var_os("FMU3_PATH")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fmus/fmi3/OscillatablePackChassis.fmu"));
-    assert!(path.exists(), "{} is missing: run `cargo xtask fmu` first", path.display());
-    path
+    support::packaged("FMU3_PATH", env!("CARGO_MANIFEST_DIR"), "fmus/fmi3/OscillatablePackChassis.fmu")
 }
 
 /// `xml` without the attributes `names` on elements `<element ...>`.

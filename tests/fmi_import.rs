@@ -8,12 +8,12 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
 use fmi::traits::{FmiImport, FmiStatus};
 
+#[allow(dead_code)]
+#[path = "support/packaged_fmu.rs"]
+mod packaged_fmu;
+
 fn fmu_path() -> PathBuf {
-    let path = std::env::var_os("FMU_PATH")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fmus/OscillatablePackChassis.fmu"));
-    assert!(path.exists(), "{} is missing: run `cargo xtask fmu` first", path.display());
-    path
+    packaged_fmu::packaged("FMU_PATH", env!("CARGO_MANIFEST_DIR"), "fmus/OscillatablePackChassis.fmu")
 }
 
 fn import() -> Fmi2Import {

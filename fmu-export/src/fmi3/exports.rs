@@ -1,5 +1,6 @@
 //! The FMI 3.0 functions of a model, written out by `export_fmu3!` (which `export_fmu!`
-//! calls): all 75 functions of fmi3Functions.h (FMI 3.0.x), each one line into
+//! calls): all 75 functions of fmi3Functions.h (FMI 3.0.x), each one row of
+//! `fmi3_functions!` (or, refused, of `refuse_fmi3!`) that passes the call to `ffi` or
 //! `fmi3::guard`, in a module `exports3` beside the 2.0 `exports`. Both sets are compiled
 //! into every build, so the tests can drive either; the C names go to one set only, chosen
 //! by the FMU crate's cargo feature `fmi3`: a cdylib is one FMU binary, and a 3.0 binary
@@ -23,347 +24,93 @@ macro_rules! export_fmu3 {
             type M = $model;
             type V = $crate::fmi3::phase::Fmi3;
 
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetVersion`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetVersion() -> *const c_char {
-                $crate::fmi3::guard::version()
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetDebugLogging`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetDebugLogging(instance: fmi3Instance, loggingOn: fmi3Boolean, nCategories: usize, categories: *const fmi3String) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::set_debug_logging::<M, V>(instance, loggingOn, nCategories, categories) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3InstantiateModelExchange`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3InstantiateModelExchange(instanceName: fmi3String, instantiationToken: fmi3String, resourcePath: fmi3String, visible: fmi3Boolean, loggingOn: fmi3Boolean, instanceEnvironment: fmi3InstanceEnvironment, logMessage: fmi3LogMessageCallback) -> fmi3Instance {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::instantiate_model_exchange::<M>(instanceName, instantiationToken, resourcePath, visible, loggingOn, instanceEnvironment, logMessage) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3InstantiateCoSimulation`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3InstantiateCoSimulation(instanceName: fmi3String, instantiationToken: fmi3String, resourcePath: fmi3String, visible: fmi3Boolean, loggingOn: fmi3Boolean, eventModeUsed: fmi3Boolean, earlyReturnAllowed: fmi3Boolean, requiredIntermediateVariables: *const fmi3ValueReference, nRequiredIntermediateVariables: usize, instanceEnvironment: fmi3InstanceEnvironment, logMessage: fmi3LogMessageCallback, intermediateUpdate: fmi3IntermediateUpdateCallback) -> fmi3Instance {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::instantiate_co_simulation::<M>(instanceName, instantiationToken, resourcePath, visible, loggingOn, eventModeUsed, earlyReturnAllowed, requiredIntermediateVariables, nRequiredIntermediateVariables, instanceEnvironment, logMessage, intermediateUpdate) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3InstantiateScheduledExecution`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(instanceName: fmi3String, _instantiationToken: fmi3String, _resourcePath: fmi3String, _visible: fmi3Boolean, _loggingOn: fmi3Boolean, instanceEnvironment: fmi3InstanceEnvironment, logMessage: fmi3LogMessageCallback, _clockUpdate: fmi3ClockUpdateCallback, _lockPreemption: fmi3LockPreemptionCallback, _unlockPreemption: fmi3UnlockPreemptionCallback) -> fmi3Instance {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::instantiate_scheduled_execution::<M>(instanceName, instanceEnvironment, logMessage) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3FreeInstance`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::free_instance::<M, V>(instance) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3EnterInitializationMode`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3EnterInitializationMode(instance: fmi3Instance, toleranceDefined: fmi3Boolean, tolerance: fmi3Float64, startTime: fmi3Float64, stopTimeDefined: fmi3Boolean, stopTime: fmi3Float64) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::enter_initialization_mode::<M>(instance, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3ExitInitializationMode`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::ExitInitializationMode) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3EnterEventMode`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::EnterEventMode) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3Terminate`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::Terminate) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3Reset`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::Reset) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetFloat64`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetFloat64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Float64, nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::get::<M, fmi3Float64>(instance, $crate::fmi3::guard::Wire3::Float64, valueReferences, nValueReferences, values, nValues, |v| match v { $crate::Value::Real(x) => Some(x), _ => None }) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetInt32`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetInt32(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Int32, nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::get::<M, fmi3Int32>(instance, $crate::fmi3::guard::Wire3::Int32, valueReferences, nValueReferences, values, nValues, |v| match v { $crate::Value::Integer(i) => Some(i), _ => None }) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetInt64`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetInt64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Int64, nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::get::<M, fmi3Int64>(instance, $crate::fmi3::guard::Wire3::Int64, valueReferences, nValueReferences, values, nValues, |v| match v { $crate::Value::Integer(i) => Some(i as fmi3Int64), _ => None }) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetBoolean`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetBoolean(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Boolean, nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::get::<M, fmi3Boolean>(instance, $crate::fmi3::guard::Wire3::Boolean, valueReferences, nValueReferences, values, nValues, |v| match v { $crate::Value::Boolean(b) => Some(b), _ => None }) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetString`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetString(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3String, nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::get_string::<M, V>(instance, valueReferences, nValueReferences, values, nValues) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetFloat64`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetFloat64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Float64, nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::set::<M, V, fmi3Float64>(instance, $crate::fmi3::guard::Wire3::Float64, valueReferences, nValueReferences, values, nValues, |x| Ok($crate::Value::Real(x))) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetInt32`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetInt32(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Int32, nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::set::<M, V, fmi3Int32>(instance, $crate::fmi3::guard::Wire3::Int32, valueReferences, nValueReferences, values, nValues, |i| Ok($crate::Value::Integer(i))) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetInt64`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetInt64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Int64, nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::set::<M, V, fmi3Int64>(instance, $crate::fmi3::guard::Wire3::Int64, valueReferences, nValueReferences, values, nValues, $crate::fmi3::guard::enumeration_value) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetBoolean`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetBoolean(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Boolean, nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::set::<M, V, u8>(instance, $crate::fmi3::guard::Wire3::Boolean, valueReferences, nValueReferences, values as *const u8, nValues, |b| Ok($crate::Value::Boolean(b != 0))) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetString`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetString(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3String, nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::set_string::<M, V>(instance, $crate::fmi3::guard::Wire3::String, valueReferences, nValueReferences, values, nValues) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetFMUState`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::get_fmu_state::<M, V>(instance, FMUState) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetFMUState`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::set_fmu_state::<M, V>(instance, FMUState) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3FreeFMUState`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::free_fmu_state::<M, V>(instance, FMUState) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SerializedFMUStateSize`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SerializedFMUStateSize(instance: fmi3Instance, FMUState: fmi3FMUState, size: *mut usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::serialized_size::<M, V>(instance, FMUState, size) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SerializeFMUState`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SerializeFMUState(instance: fmi3Instance, FMUState: fmi3FMUState, serializedState: *mut fmi3Byte, size: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::serialize::<M, V>(instance, FMUState, serializedState, size) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3DeserializeFMUState`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3DeserializeFMUState(instance: fmi3Instance, serializedState: *const fmi3Byte, size: usize, FMUState: *mut fmi3FMUState) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::deserialize::<M, V>(instance, serializedState, size, FMUState) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetDirectionalDerivative`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetDirectionalDerivative(instance: fmi3Instance, unknowns: *const fmi3ValueReference, nUnknowns: usize, knowns: *const fmi3ValueReference, nKnowns: usize, seed: *const fmi3Float64, nSeed: usize, sensitivity: *mut fmi3Float64, nSensitivity: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::get_derivative::<M, V>(instance, $crate::ffi::Derivative::Directional, unknowns, knowns, seed, sensitivity, $crate::ffi::DerivativeLengths { unknowns: nUnknowns, knowns: nKnowns, seed: nSeed, sensitivity: nSensitivity }) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetAdjointDerivative`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetAdjointDerivative(instance: fmi3Instance, unknowns: *const fmi3ValueReference, nUnknowns: usize, knowns: *const fmi3ValueReference, nKnowns: usize, seed: *const fmi3Float64, nSeed: usize, sensitivity: *mut fmi3Float64, nSensitivity: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::get_derivative::<M, V>(instance, $crate::ffi::Derivative::Adjoint, unknowns, knowns, seed, sensitivity, $crate::ffi::DerivativeLengths { unknowns: nUnknowns, knowns: nKnowns, seed: nSeed, sensitivity: nSensitivity }) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3UpdateDiscreteStates`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3UpdateDiscreteStates(instance: fmi3Instance, discreteStatesNeedUpdate: *mut fmi3Boolean, terminateSimulation: *mut fmi3Boolean, nominalsOfContinuousStatesChanged: *mut fmi3Boolean, valuesOfContinuousStatesChanged: *mut fmi3Boolean, nextEventTimeDefined: *mut fmi3Boolean, nextEventTime: *mut fmi3Float64) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::update_discrete_states::<M>(instance, discreteStatesNeedUpdate, terminateSimulation, nominalsOfContinuousStatesChanged, valuesOfContinuousStatesChanged, nextEventTimeDefined, nextEventTime) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3EnterContinuousTimeMode`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::EnterContinuousTimeMode) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3CompletedIntegratorStep`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3CompletedIntegratorStep(instance: fmi3Instance, _noSetFMUStatePriorToCurrentPoint: fmi3Boolean, enterEventMode: *mut fmi3Boolean, terminateSimulation: *mut fmi3Boolean) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::completed_integrator_step::<M, V, fmi3Boolean>(instance, enterEventMode, terminateSimulation) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetTime`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::set_time::<M, V>(instance, time) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3SetContinuousStates`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3SetContinuousStates(instance: fmi3Instance, continuousStates: *const fmi3Float64, nContinuousStates: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::set_continuous_states::<M, V>(instance, continuousStates, nContinuousStates) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetContinuousStateDerivatives`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(instance: fmi3Instance, derivatives: *mut fmi3Float64, nContinuousStates: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::get_state_vector::<M, V>(instance, $crate::ffi::StateVector::Derivatives, derivatives, nContinuousStates) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetEventIndicators`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetEventIndicators(instance: fmi3Instance, eventIndicators: *mut fmi3Float64, nEventIndicators: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::get_state_vector::<M, V>(instance, $crate::ffi::StateVector::EventIndicators, eventIndicators, nEventIndicators) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetContinuousStates`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetContinuousStates(instance: fmi3Instance, continuousStates: *mut fmi3Float64, nContinuousStates: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::get_state_vector::<M, V>(instance, $crate::ffi::StateVector::States, continuousStates, nContinuousStates) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetNominalsOfContinuousStates`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(instance: fmi3Instance, nominals: *mut fmi3Float64, nContinuousStates: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::get_state_vector::<M, V>(instance, $crate::ffi::StateVector::Nominals, nominals, nContinuousStates) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetNumberOfEventIndicators`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(instance: fmi3Instance, nEventIndicators: *mut usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::get_number::<M>(instance, true, nEventIndicators) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetNumberOfContinuousStates`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(instance: fmi3Instance, nContinuousStates: *mut usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::get_number::<M>(instance, false, nContinuousStates) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3EnterStepMode`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::EnterStepMode) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3GetOutputDerivatives`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3GetOutputDerivatives(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, orders: *const fmi3Int32, values: *mut fmi3Float64, nValues: usize) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::get_output_derivatives::<M>(instance, valueReferences, nValueReferences, orders, values, nValues) }
-            }
-
-            /// # Safety
-            /// The caller honours the FMI 3.0 contract of `fmi3DoStep`.
-            #[cfg_attr(feature = "fmi3", no_mangle)]
-            pub unsafe extern "C" fn fmi3DoStep(instance: fmi3Instance, currentCommunicationPoint: fmi3Float64, communicationStepSize: fmi3Float64, _noSetFMUStatePriorToCurrentPoint: fmi3Boolean, eventHandlingNeeded: *mut fmi3Boolean, terminateSimulation: *mut fmi3Boolean, earlyReturn: *mut fmi3Boolean, lastSuccessfulTime: *mut fmi3Float64) -> fmi3Status {
-                // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::fmi3::guard::do_step::<M>(instance, currentCommunicationPoint, communicationStepSize, eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime) }
+            $crate::fmi3_functions! {
+                fmi3GetVersion() -> *const c_char
+                    => $crate::fmi3::guard::version();
+                fmi3SetDebugLogging(instance: fmi3Instance, loggingOn: fmi3Boolean, nCategories: usize, categories: *const fmi3String) -> fmi3Status
+                    => $crate::ffi::set_debug_logging::<M, V>(instance, loggingOn, nCategories, categories);
+                fmi3InstantiateModelExchange(instanceName: fmi3String, instantiationToken: fmi3String, resourcePath: fmi3String, visible: fmi3Boolean, loggingOn: fmi3Boolean, instanceEnvironment: fmi3InstanceEnvironment, logMessage: fmi3LogMessageCallback) -> fmi3Instance
+                    => $crate::fmi3::guard::instantiate_model_exchange::<M>(instanceName, instantiationToken, resourcePath, visible, loggingOn, instanceEnvironment, logMessage);
+                fmi3InstantiateCoSimulation(instanceName: fmi3String, instantiationToken: fmi3String, resourcePath: fmi3String, visible: fmi3Boolean, loggingOn: fmi3Boolean, eventModeUsed: fmi3Boolean, earlyReturnAllowed: fmi3Boolean, requiredIntermediateVariables: *const fmi3ValueReference, nRequiredIntermediateVariables: usize, instanceEnvironment: fmi3InstanceEnvironment, logMessage: fmi3LogMessageCallback, intermediateUpdate: fmi3IntermediateUpdateCallback) -> fmi3Instance
+                    => $crate::fmi3::guard::instantiate_co_simulation::<M>(instanceName, instantiationToken, resourcePath, visible, loggingOn, eventModeUsed, earlyReturnAllowed, requiredIntermediateVariables, nRequiredIntermediateVariables, instanceEnvironment, logMessage, intermediateUpdate);
+                fmi3InstantiateScheduledExecution(instanceName: fmi3String, _instantiationToken: fmi3String, _resourcePath: fmi3String, _visible: fmi3Boolean, _loggingOn: fmi3Boolean, instanceEnvironment: fmi3InstanceEnvironment, logMessage: fmi3LogMessageCallback, _clockUpdate: fmi3ClockUpdateCallback, _lockPreemption: fmi3LockPreemptionCallback, _unlockPreemption: fmi3UnlockPreemptionCallback) -> fmi3Instance
+                    => $crate::fmi3::guard::instantiate_scheduled_execution::<M>(instanceName, instanceEnvironment, logMessage);
+                fmi3FreeInstance(instance: fmi3Instance)
+                    => $crate::ffi::free_instance::<M, V>(instance);
+                fmi3EnterInitializationMode(instance: fmi3Instance, toleranceDefined: fmi3Boolean, tolerance: fmi3Float64, startTime: fmi3Float64, stopTimeDefined: fmi3Boolean, stopTime: fmi3Float64) -> fmi3Status
+                    => $crate::fmi3::guard::enter_initialization_mode::<M>(instance, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime);
+                fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status
+                    => $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::ExitInitializationMode);
+                fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status
+                    => $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::EnterEventMode);
+                fmi3Terminate(instance: fmi3Instance) -> fmi3Status
+                    => $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::Terminate);
+                fmi3Reset(instance: fmi3Instance) -> fmi3Status
+                    => $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::Reset);
+                fmi3GetFloat64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Float64, nValues: usize) -> fmi3Status
+                    => $crate::fmi3::guard::get::<M, fmi3Float64>(instance, $crate::fmi3::guard::Wire3::Float64, valueReferences, nValueReferences, values, nValues, |v| match v { $crate::Value::Real(x) => Some(x), _ => None });
+                fmi3GetInt32(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Int32, nValues: usize) -> fmi3Status
+                    => $crate::fmi3::guard::get::<M, fmi3Int32>(instance, $crate::fmi3::guard::Wire3::Int32, valueReferences, nValueReferences, values, nValues, |v| match v { $crate::Value::Integer(i) => Some(i), _ => None });
+                fmi3GetInt64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Int64, nValues: usize) -> fmi3Status
+                    => $crate::fmi3::guard::get::<M, fmi3Int64>(instance, $crate::fmi3::guard::Wire3::Int64, valueReferences, nValueReferences, values, nValues, |v| match v { $crate::Value::Integer(i) => Some(i as fmi3Int64), _ => None });
+                fmi3GetBoolean(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Boolean, nValues: usize) -> fmi3Status
+                    => $crate::fmi3::guard::get::<M, fmi3Boolean>(instance, $crate::fmi3::guard::Wire3::Boolean, valueReferences, nValueReferences, values, nValues, |v| match v { $crate::Value::Boolean(b) => Some(b), _ => None });
+                fmi3GetString(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3String, nValues: usize) -> fmi3Status
+                    => $crate::ffi::get_string::<M, V>(instance, valueReferences, nValueReferences, values, nValues);
+                fmi3SetFloat64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Float64, nValues: usize) -> fmi3Status
+                    => $crate::ffi::set::<M, V, fmi3Float64>(instance, $crate::fmi3::guard::Wire3::Float64, valueReferences, nValueReferences, values, nValues, |x| Ok($crate::Value::Real(x)));
+                fmi3SetInt32(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Int32, nValues: usize) -> fmi3Status
+                    => $crate::ffi::set::<M, V, fmi3Int32>(instance, $crate::fmi3::guard::Wire3::Int32, valueReferences, nValueReferences, values, nValues, |i| Ok($crate::Value::Integer(i)));
+                fmi3SetInt64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Int64, nValues: usize) -> fmi3Status
+                    => $crate::ffi::set::<M, V, fmi3Int64>(instance, $crate::fmi3::guard::Wire3::Int64, valueReferences, nValueReferences, values, nValues, $crate::fmi3::guard::enumeration_value);
+                fmi3SetBoolean(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Boolean, nValues: usize) -> fmi3Status
+                    => $crate::ffi::set::<M, V, u8>(instance, $crate::fmi3::guard::Wire3::Boolean, valueReferences, nValueReferences, values as *const u8, nValues, |b| Ok($crate::Value::Boolean(b != 0)));
+                fmi3SetString(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3String, nValues: usize) -> fmi3Status
+                    => $crate::ffi::set_string::<M, V>(instance, $crate::fmi3::guard::Wire3::String, valueReferences, nValueReferences, values, nValues);
+                fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status
+                    => $crate::ffi::get_fmu_state::<M, V>(instance, FMUState);
+                fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status
+                    => $crate::ffi::set_fmu_state::<M, V>(instance, FMUState);
+                fmi3FreeFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status
+                    => $crate::ffi::free_fmu_state::<M, V>(instance, FMUState);
+                fmi3SerializedFMUStateSize(instance: fmi3Instance, FMUState: fmi3FMUState, size: *mut usize) -> fmi3Status
+                    => $crate::ffi::serialized_size::<M, V>(instance, FMUState, size);
+                fmi3SerializeFMUState(instance: fmi3Instance, FMUState: fmi3FMUState, serializedState: *mut fmi3Byte, size: usize) -> fmi3Status
+                    => $crate::ffi::serialize::<M, V>(instance, FMUState, serializedState, size);
+                fmi3DeserializeFMUState(instance: fmi3Instance, serializedState: *const fmi3Byte, size: usize, FMUState: *mut fmi3FMUState) -> fmi3Status
+                    => $crate::ffi::deserialize::<M, V>(instance, serializedState, size, FMUState);
+                fmi3GetDirectionalDerivative(instance: fmi3Instance, unknowns: *const fmi3ValueReference, nUnknowns: usize, knowns: *const fmi3ValueReference, nKnowns: usize, seed: *const fmi3Float64, nSeed: usize, sensitivity: *mut fmi3Float64, nSensitivity: usize) -> fmi3Status
+                    => $crate::ffi::get_derivative::<M, V>(instance, $crate::ffi::Derivative::Directional, unknowns, knowns, seed, sensitivity, $crate::ffi::DerivativeLengths { unknowns: nUnknowns, knowns: nKnowns, seed: nSeed, sensitivity: nSensitivity });
+                fmi3GetAdjointDerivative(instance: fmi3Instance, unknowns: *const fmi3ValueReference, nUnknowns: usize, knowns: *const fmi3ValueReference, nKnowns: usize, seed: *const fmi3Float64, nSeed: usize, sensitivity: *mut fmi3Float64, nSensitivity: usize) -> fmi3Status
+                    => $crate::ffi::get_derivative::<M, V>(instance, $crate::ffi::Derivative::Adjoint, unknowns, knowns, seed, sensitivity, $crate::ffi::DerivativeLengths { unknowns: nUnknowns, knowns: nKnowns, seed: nSeed, sensitivity: nSensitivity });
+                fmi3UpdateDiscreteStates(instance: fmi3Instance, discreteStatesNeedUpdate: *mut fmi3Boolean, terminateSimulation: *mut fmi3Boolean, nominalsOfContinuousStatesChanged: *mut fmi3Boolean, valuesOfContinuousStatesChanged: *mut fmi3Boolean, nextEventTimeDefined: *mut fmi3Boolean, nextEventTime: *mut fmi3Float64) -> fmi3Status
+                    => $crate::fmi3::guard::update_discrete_states::<M>(instance, discreteStatesNeedUpdate, terminateSimulation, nominalsOfContinuousStatesChanged, valuesOfContinuousStatesChanged, nextEventTimeDefined, nextEventTime);
+                fmi3EnterContinuousTimeMode(instance: fmi3Instance) -> fmi3Status
+                    => $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::EnterContinuousTimeMode);
+                fmi3CompletedIntegratorStep(instance: fmi3Instance, _noSetFMUStatePriorToCurrentPoint: fmi3Boolean, enterEventMode: *mut fmi3Boolean, terminateSimulation: *mut fmi3Boolean) -> fmi3Status
+                    => $crate::ffi::completed_integrator_step::<M, V, fmi3Boolean>(instance, enterEventMode, terminateSimulation);
+                fmi3SetTime(instance: fmi3Instance, time: fmi3Float64) -> fmi3Status
+                    => $crate::ffi::set_time::<M, V>(instance, time);
+                fmi3SetContinuousStates(instance: fmi3Instance, continuousStates: *const fmi3Float64, nContinuousStates: usize) -> fmi3Status
+                    => $crate::ffi::set_continuous_states::<M, V>(instance, continuousStates, nContinuousStates);
+                fmi3GetContinuousStateDerivatives(instance: fmi3Instance, derivatives: *mut fmi3Float64, nContinuousStates: usize) -> fmi3Status
+                    => $crate::ffi::get_state_vector::<M, V>(instance, $crate::ffi::StateVector::Derivatives, derivatives, nContinuousStates);
+                fmi3GetEventIndicators(instance: fmi3Instance, eventIndicators: *mut fmi3Float64, nEventIndicators: usize) -> fmi3Status
+                    => $crate::ffi::get_state_vector::<M, V>(instance, $crate::ffi::StateVector::EventIndicators, eventIndicators, nEventIndicators);
+                fmi3GetContinuousStates(instance: fmi3Instance, continuousStates: *mut fmi3Float64, nContinuousStates: usize) -> fmi3Status
+                    => $crate::ffi::get_state_vector::<M, V>(instance, $crate::ffi::StateVector::States, continuousStates, nContinuousStates);
+                fmi3GetNominalsOfContinuousStates(instance: fmi3Instance, nominals: *mut fmi3Float64, nContinuousStates: usize) -> fmi3Status
+                    => $crate::ffi::get_state_vector::<M, V>(instance, $crate::ffi::StateVector::Nominals, nominals, nContinuousStates);
+                fmi3GetNumberOfEventIndicators(instance: fmi3Instance, nEventIndicators: *mut usize) -> fmi3Status
+                    => $crate::fmi3::guard::get_number::<M>(instance, true, nEventIndicators);
+                fmi3GetNumberOfContinuousStates(instance: fmi3Instance, nContinuousStates: *mut usize) -> fmi3Status
+                    => $crate::fmi3::guard::get_number::<M>(instance, false, nContinuousStates);
+                fmi3EnterStepMode(instance: fmi3Instance) -> fmi3Status
+                    => $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::EnterStepMode);
+                fmi3GetOutputDerivatives(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, orders: *const fmi3Int32, values: *mut fmi3Float64, nValues: usize) -> fmi3Status
+                    => $crate::fmi3::guard::get_output_derivatives::<M>(instance, valueReferences, nValueReferences, orders, values, nValues);
+                fmi3DoStep(instance: fmi3Instance, currentCommunicationPoint: fmi3Float64, communicationStepSize: fmi3Float64, _noSetFMUStatePriorToCurrentPoint: fmi3Boolean, eventHandlingNeeded: *mut fmi3Boolean, terminateSimulation: *mut fmi3Boolean, earlyReturn: *mut fmi3Boolean, lastSuccessfulTime: *mut fmi3Float64) -> fmi3Status
+                    => $crate::fmi3::guard::do_step::<M>(instance, currentCommunicationPoint, communicationStepSize, eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime);
             }
 
             // The functions of what this FMU does not have: each refuses, and says why.
@@ -482,6 +229,26 @@ macro_rules! export_fmu3 {
                 activate_model_partition: Some(fmi3ActivateModelPartition),
             };
         }
+    };
+}
+
+/// Writes out the FMI 3.0 functions of `export_fmu3!`'s module, one row each: the C name and
+/// signature, and the one expression that passes the call on (in an unsafe block: the
+/// caller's contract is passed on unchanged).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! fmi3_functions {
+    ($($name:ident($($arg:ident: $ty:ty),*) $(-> $ret:ty)? => $body:expr;)*) => {
+        $(
+            /// # Safety
+            /// The caller honours the FMI 3.0 contract of the function of this name.
+            #[cfg_attr(feature = "fmi3", no_mangle)]
+            #[allow(unused_unsafe)]
+            pub unsafe extern "C" fn $name($($arg: $ty),*) $(-> $ret)? {
+                // SAFETY: the same contract, passed on unchanged.
+                unsafe { $body }
+            }
+        )*
     };
 }
 
