@@ -118,14 +118,7 @@ fn continuous_time(case: &str, dynamics: Dynamics, reals: &[(&str, f64)], locked
     }
     assert_eq!(f.set_boolean(&[vr("packLocked")], &[locked]), OK);
     assert_eq!(f.exit_init(), OK, "{:?}", f.errors());
-    let mut info = fmi2EventInfo {
-        newDiscreteStatesNeeded: 0,
-        terminateSimulation: 0,
-        nominalsOfContinuousStatesChanged: 0,
-        valuesOfContinuousStatesChanged: 0,
-        nextEventTimeDefined: 0,
-        nextEventTime: 0.0,
-    };
+    let mut info = fmu_export::testing::event_info();
     assert_eq!(unsafe { fmi2NewDiscreteStates(f.c, &mut info) }, OK);
     assert_eq!(unsafe { fmi2EnterContinuousTimeMode(f.c) }, OK);
     f
@@ -171,14 +164,7 @@ fn model_exchange_jacobian_matches_central_differences() {
         assert_eq!(f.set_real(&[vr("vx"), vr("delta"), vr("e1"), vr("e2")], &[vx, 0.03, e1, e2]), OK);
         assert_eq!(f.set_boolean(&[vr("packLocked")], &[locked]), OK);
         assert_eq!(f.exit_init(), OK, "{:?}", f.errors());
-        let mut info = fmi2EventInfo {
-            newDiscreteStatesNeeded: 0,
-            terminateSimulation: 0,
-            nominalsOfContinuousStatesChanged: 0,
-            valuesOfContinuousStatesChanged: 0,
-            nextEventTimeDefined: 0,
-            nextEventTime: 0.0,
-        };
+        let mut info = fmu_export::testing::event_info();
         assert_eq!(unsafe { fmi2NewDiscreteStates(f.c, &mut info) }, OK);
         assert_eq!(unsafe { fmi2EnterContinuousTimeMode(f.c) }, OK);
         set_states(&f, &STATE_POINT);

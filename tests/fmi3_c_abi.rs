@@ -390,13 +390,7 @@ fn strings_and_booleans_read_back() {
 #[test]
 fn a_panic_in_the_model_is_fatal_for_its_instance_only() {
     use fmu_export::testing::fmi3::FATAL;
-    let default = std::panic::take_hook();
-    std::panic::set_hook(Box::new(move |info| {
-        let text = info.payload().downcast_ref::<&str>().copied().unwrap_or("");
-        if !text.contains("provoked by the panic-hook feature") {
-            default(info);
-        }
-    }));
+    fmu_export::testing::quiet_provoked_panics();
     let (f, other) = (cs("panics"), cs("lives on"));
     for g in [&f, &other] {
         assert_eq!(g.enter_init(0.0, None), OK);

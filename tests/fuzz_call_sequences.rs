@@ -1,8 +1,9 @@
 //! Call-sequence fuzzing of the C boundary: proptest drives the exported fmi2* functions in
 //! arbitrary order with arbitrary arguments, on three instance slots (two instantiated at the
 //! start, the third empty so that calls on it pass a NULL instance), and checks every
-//! returned status against a second implementation of the FMI 2.0 co-simulation state machine
-//! written here from the standard (section 4.2.4), not from `fmu-export/src/instance.rs`.
+//! returned status against the FMI 2.0 co-simulation state machine (section 4.2.4) as the
+//! layer's oracle writes it from the standard (`fmu_export::testing::oracle`), not from
+//! `fmu-export/src/fmi2/phase.rs`, and against this file's reading of the model's rules.
 //!
 //! Properties checked after every call:
 //! - nothing panics across the boundary and nothing aborts (the test process survives);
@@ -34,6 +35,7 @@ use std::sync::Mutex;
 
 use common::{callbacks, guid, LogLine, DISCARD, ERROR, FATAL, OK};
 use fmi_sys::fmi2::*;
+use fmu_export::testing::fnv1a_64;
 use fmu_export::{Causality, Type, Variability};
 use oscillatable_pack_chassis::exports::*;
 use oscillatable_pack_chassis::variables::VARIABLES;
@@ -64,19 +66,17 @@ fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
 }
 
 // ------------------------------------------------------------------------------------------
-// The oracle: FMI 2.0 co-simulation state machine (section 4.2.4), from the layer's testing
-// rules (fmu_export::testing::rules, shared with the libFuzzer driver and the boundary
-// tests). doStep never returns fmi2Pending, so stepInProgress and stepCanceled are never
-// entered; fmi2Discard (a nonlinear step the embedded integrator cannot take) leads to
-// stepFailed.
+// The oracle: FMI 2.0 co-simulation state machine (section 4.2.4), from the layer's oracle
+// (fmu_export::testing::oracle, shared with the libFuzzer drivers and the boundary tests).
+// doStep never returns fmi2Pending, so stepInProgress and stepCanceled are never entered;
+// fmi2Discard (a nonlinear step the embedded integrator cannot take) leads to stepFailed.
 // ------------------------------------------------------------------------------------------
 
-use fmu_export::testing::rules::{Call as Api, State as St};
+use fmu_export::testing::oracle::Version::Fmi2;
+use fmu_export::testing::oracle::{Call as Api, Settable, State as St};
 
-/// The "x" marks of the standard's table for a Co-Simulation slave.
-fn allowed(api: Api, s: St) -> bool {
-    fmu_export::testing::rules::allowed(fmu_export::Interface::CoSimulation, api, s)
-}
+/// Every instance of this file is a Co-Simulation slave.
+const CS: fmu_export::Interface = fmu_export::Interface::CoSimulation;
 
 /// A set of statuses, one bit per fmi2Status value.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -331,23 +331,7 @@ const TRIGGER: f64 = oscillatable_pack_chassis::PANIC_TRIGGER_DELTA;
 #[cfg(not(feature = "panic-hook"))]
 const TRIGGER: f64 = f64::NAN;
 
-const SPECIALS: [f64; 15] = [
-    f64::NAN,
-    f64::INFINITY,
-    f64::NEG_INFINITY,
-    0.0,
-    -0.0,
-    f64::MAX,
-    -f64::MAX,
-    f64::MIN_POSITIVE,
-    5e-324,
-    1e300,
-    -1e300,
-    -1.0,
-    1e-300,
-    1e6,
-    TRIGGER,
-];
+const SPECIALS: [f64; 15] = fmu_export::testing::with_extreme_reals([-1.0, 1e-300, 1e6, TRIGGER]);
 const SCALES: [f64; 9] = [1e-3, 0.5, 0.9, 1.0, 1.1, 2.0, 1e3, -1.0, -0.5];
 
 #[derive(Debug, Clone, Copy)]
@@ -728,10 +712,6 @@ fn op() -> impl Strategy<Value = Op> {
 // independently, so the oracle knows whether bytes (forged ones included) describe a valid state.
 // ------------------------------------------------------------------------------------------
 
-fn fnv1a_64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3))
-}
-
 fn with_checksum(mut body: Vec<u8>) -> Vec<u8> {
     let c = fnv1a_64(&body);
     body.extend_from_slice(&c.to_le_bytes());
@@ -764,7 +744,7 @@ fn decode(bytes: &[u8], genuine_header: &[u8]) -> Option<Shadow> {
     let st = match body[18] {
         0 => St::Instantiated,
         1 => St::InitializationMode,
-        2 => St::StepComplete,
+        2 => St::StepMode,
         3 => St::Terminated,
         4 => St::Error,
         8 => St::StepFailed,
@@ -782,9 +762,7 @@ fn decode(bytes: &[u8], genuine_header: &[u8]) -> Option<Shadow> {
     if (has_stop == 0 && stop.to_bits() != 0)
         || (has_stop == 1 && stop < start)
         || (before_start && time != start)
-        || (matches!(st, St::StepComplete | St::StepFailed)
-            && has_stop == 1
-            && time > stop + 1e-9 * stop.abs().max(1.0))
+        || (matches!(st, St::StepMode | St::StepFailed) && has_stop == 1 && time > stop + 1e-9 * stop.abs().max(1.0))
     {
         return None;
     }
@@ -893,7 +871,7 @@ fn decode(bytes: &[u8], genuine_header: &[u8]) -> Option<Shadow> {
     // A state of a running (or terminated) simulation carries a vehicle that was validated:
     // one that is not physical cannot have been serialized, so it is forged and refused. (In
     // the error state it may be unphysical: a failed fmi2ExitInitializationMode leads there.)
-    let initialized = matches!(st, St::StepComplete | St::StepFailed | St::Terminated);
+    let initialized = matches!(st, St::StepMode | St::StepFailed | St::Terminated);
     (at == body.len() && (!initialized || shadow.physical())).then_some(shadow)
 }
 
@@ -1102,12 +1080,7 @@ impl Harness {
             ),
         }
         drop(log);
-        // The standard's transitions on failure.
-        match status {
-            ERROR if st != St::Fatal => inst.shadow.st = St::Error,
-            FATAL => inst.shadow.st = St::Fatal,
-            _ => {}
-        }
+        inst.shadow.st = Fmi2.after(CS, Fmi2.call(what), Some(st), status).expect("a known state stays known");
         Ok(status)
     }
 
@@ -1127,7 +1100,7 @@ impl Harness {
             // crash, and must not pretend success.
             return Some(Allowed((1 << ERROR) | (1 << FATAL)));
         }
-        (!allowed(api, s.st)).then(|| Allowed::only(ERROR))
+        (!Fmi2.allowed(CS, api, s.st)).then(|| Allowed::only(ERROR))
     }
 
     fn free(&mut self, slot: u8) {
@@ -1195,9 +1168,7 @@ impl Harness {
             }
             Op::Terminate(slot) => {
                 let allowed = self.gate(slot, Api::Terminate).unwrap_or(Allowed::only(OK));
-                if self.check(slot, "fmi2Terminate", allowed, |c| unsafe { fmi2Terminate(c) })? == OK {
-                    self.shadow_mut(slot).st = St::Terminated;
-                }
+                self.check(slot, "fmi2Terminate", allowed, |c| unsafe { fmi2Terminate(c) })?;
                 Ok(())
             }
             Op::Reset(slot) => {
@@ -1223,7 +1194,7 @@ impl Harness {
             Op::Run(slot, n, h, delta) => {
                 let h = [1e-3, 1e-2, 0.05, 0.5][h as usize];
                 for k in 0..n {
-                    if self.shadow(slot).is_none_or(|s| s.st != St::StepComplete) {
+                    if self.shadow(slot).is_none_or(|s| s.st != St::StepMode) {
                         break;
                     }
                     let d = match delta {
@@ -1427,7 +1398,6 @@ impl Harness {
             == OK
         {
             let s = self.shadow_mut(slot);
-            s.st = St::InitializationMode;
             s.time = s.start;
         }
         Ok(())
@@ -1437,10 +1407,7 @@ impl Harness {
         let allowed = self
             .gate(slot, Api::ExitInitializationMode)
             .unwrap_or_else(|| Allowed::only(if self.shadow(slot).is_some_and(|s| s.physical()) { OK } else { ERROR }));
-        if self.check(slot, "fmi2ExitInitializationMode", allowed, |c| unsafe { fmi2ExitInitializationMode(c) })? == OK
-        {
-            self.shadow_mut(slot).st = St::StepComplete;
-        }
+        self.check(slot, "fmi2ExitInitializationMode", allowed, |c| unsafe { fmi2ExitInitializationMode(c) })?;
         Ok(())
     }
 
@@ -1455,12 +1422,7 @@ impl Harness {
                 (&v.ty, value),
                 (Type::Real { .. }, Val::Real(_)) | (Type::Boolean, Val::Bool(_)) | (Type::Enumeration(_), Val::Int(_))
             );
-            let settable_now = match (v.causality, s.st) {
-                (Causality::Input, _) => true,
-                (Causality::Parameter, St::Instantiated | St::InitializationMode) => true,
-                (Causality::Parameter, St::StepComplete) => v.variability == Variability::Tunable,
-                _ => false,
-            };
+            let settable_now = Settable::of(v.causality, v.variability).is_some_and(|k| Fmi2.settable(CS, k, s.st));
             let value_ok = match value {
                 Val::Real(x) => {
                     x.is_finite() && !(v.name == "vx" && x < 0.0) && !(v.name == "mu" && !(x > 0.0 && x <= 2.0))
@@ -1474,7 +1436,7 @@ impl Harness {
             let previous = after.values[i];
             after.values[i] = Some(value);
             // A tunable parameter changed during the simulation must leave a physical vehicle.
-            if s.st == St::StepComplete && v.causality == Causality::Parameter && !after.physical() {
+            if s.st == St::StepMode && v.causality == Causality::Parameter && !after.physical() {
                 after.values[i] = previous;
                 return (ERROR, after);
             }
@@ -1718,9 +1680,6 @@ impl Harness {
         let status = self.check(slot, "fmi2DoStep", allowed, |c| unsafe {
             fmi2DoStep(c, current, h, no_set_prior as fmi2Boolean)
         })?;
-        if status == DISCARD {
-            self.shadow_mut(slot).st = St::StepFailed;
-        }
         if status == OK {
             let extreme = !(s.physical() && s.sane() && s.stable() && sane_step(h));
             let s = self.shadow_mut(slot);
@@ -1773,6 +1732,15 @@ impl Harness {
         Ok(())
     }
 
+    /// What a call that writes `*FMUstate` may return: it needs the pointer to the cell, and
+    /// a cell that holds NULL or a state of this instance.
+    fn writes_state(&self, slot: u8, null_ptr: bool, kind: Kind) -> Allowed {
+        self.gate(slot, Api::FmuState).unwrap_or(Allowed::only(match (null_ptr, kind) {
+            (true, _) | (_, Kind::Invalid) => ERROR,
+            _ => OK,
+        }))
+    }
+
     fn get_fmu_state(&mut self, slot: u8, target: Target) -> Outcome {
         let mut cell: fmi2FMUstate = match target {
             Target::Into(r) => self.resolve_state(slot, r),
@@ -1780,10 +1748,7 @@ impl Harness {
         };
         let kind = self.kind(slot, cell);
         let null_ptr = matches!(target, Target::NullPtr);
-        let allowed = self.gate(slot, Api::FmuState).unwrap_or(Allowed::only(match (null_ptr, kind) {
-            (true, _) | (_, Kind::Invalid) => ERROR,
-            _ => OK,
-        }));
+        let allowed = self.writes_state(slot, null_ptr, kind);
         let before = cell;
         let status = self.check(slot, "fmi2GetFMUstate", allowed, |c| unsafe {
             fmi2GetFMUstate(c, if null_ptr { ptr::null_mut() } else { &mut cell })
@@ -1841,10 +1806,7 @@ impl Harness {
         let mut cell = r.map_or(ptr::null_mut(), |r| self.resolve_state(slot, r));
         let kind = self.kind(slot, cell);
         let null_ptr = r.is_none();
-        let allowed = self.gate(slot, Api::FmuState).unwrap_or(Allowed::only(match (null_ptr, kind) {
-            (true, _) | (_, Kind::Invalid) => ERROR,
-            _ => OK,
-        }));
+        let allowed = self.writes_state(slot, null_ptr, kind);
         let before = cell;
         let status = self.check(slot, "fmi2FreeFMUstate", allowed, |c| unsafe {
             fmi2FreeFMUstate(c, if null_ptr { ptr::null_mut() } else { &mut cell })
@@ -2006,21 +1968,9 @@ fn execute(ops: &[Op]) -> Outcome {
     result
 }
 
-/// Silences the panic message of the panic hook (it is expected); every other panic still
-/// prints.
-fn quiet_provoked_panics() {
-    let default = std::panic::take_hook();
-    std::panic::set_hook(Box::new(move |info| {
-        let text = info.payload().downcast_ref::<&str>().copied().unwrap_or("");
-        if !text.contains("provoked by the panic-hook feature") {
-            default(info);
-        }
-    }));
-}
-
 #[test]
 fn arbitrary_call_sequences_never_crash_and_follow_the_standard() {
-    quiet_provoked_panics();
+    fmu_export::testing::quiet_provoked_panics();
     let cases = env_or("FUZZ_CASES", DEFAULT_CASES);
     let max_ops = env_or("FUZZ_MAX_OPS", DEFAULT_MAX_OPS);
     let seed: u64 = env_or("FUZZ_SEED", rand_seed());

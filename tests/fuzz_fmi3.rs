@@ -1,7 +1,7 @@
 //! Call-sequence fuzzing of the FMI 3.0 C ABI, Co-Simulation and Model Exchange instances
 //! alike: proptest drives arbitrary sequences of 3.0 calls (through the function table an
 //! importer has, `exports3::FUNCTIONS3`), with good and bad arguments, in any order, and
-//! checks every status against the FMI 3.0 state machines as `fmu_export::testing::rules3`
+//! checks every status against the FMI 3.0 state machines as `fmu_export::testing::oracle`
 //! writes them from the standard (not from `fmu-export/src/fmi3/phase.rs`).
 //!
 //! Checked after every call: nothing panics or aborts, no fmi3Fatal (no panic hook here); a
@@ -24,7 +24,8 @@ mod common;
 use common::{described_vr, vr, LogLine, DERIVATIVES, NX, STATES};
 use fmi_sys::fmi3::*;
 use fmu_export::testing::fmi3::{Fmu3, Kind, DISCARD, ERROR, FATAL, OK, WARNING};
-use fmu_export::testing::rules3::{self, Call, Settable, State as St};
+use fmu_export::testing::oracle::Version::Fmi3;
+use fmu_export::testing::oracle::{Call, Settable, State as St};
 use fmu_export::Interface;
 use oscillatable_pack_chassis::exports3::FUNCTIONS3;
 use oscillatable_pack_chassis::ExportedModel;
@@ -282,15 +283,7 @@ impl Shadow {
 }
 
 /// Calls made in each state before the call, and how many returned fmi3OK.
-static REACHED: std::sync::Mutex<[(u64, u64); 7]> = std::sync::Mutex::new([(0, 0); 7]);
-
-fn ensure(ok: bool, what: impl FnOnce() -> String) -> Result<(), TestCaseError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(TestCaseError::fail(what()))
-    }
-}
+static REACHED: std::sync::Mutex<[(u64, u64); 9]> = std::sync::Mutex::new([(0, 0); 9]);
 
 /// The value references an importer reads from the committed modelDescription.xml.
 struct Vrs {
@@ -392,7 +385,7 @@ impl Run<'_> {
                 let r = vr(var.name());
                 let status = call!(set_float64, c, &r, 1, value, 1);
                 let (refused, sane) = var.judge(*value);
-                let kind = var.kind().filter(|k| rules3::settable(self.interface, *k, s.st));
+                let kind = var.kind().filter(|k| Fmi3.settable(self.interface, *k, s.st));
                 let expect = match kind {
                     None => Expect::Error,
                     Some(_) if refused => Expect::Error,
@@ -407,7 +400,7 @@ impl Run<'_> {
             Op::SetDynamics(d) => {
                 let r = vr("dynamics");
                 let status = call!(set_int64, c, &r, 1, d, 1);
-                let settable = rules3::settable(self.interface, Settable::FixedParameter, s.st);
+                let settable = Fmi3.settable(self.interface, Settable::FixedParameter, s.st);
                 (Call::Set, status, ok_if(settable && (*d == 1 || *d == 2)))
             }
             Op::GetFloat64 { unknown, wrong_count } => {
@@ -709,7 +702,7 @@ impl Run<'_> {
                 _ => {}
             }
         }
-        self.shadow.st = rules3::after(self.interface, Some(call), Some(before.st), status).expect("a known state");
+        self.shadow.st = Fmi3.after(self.interface, Some(call), Some(before.st), status).expect("a known state");
     }
 
     fn apply(&mut self, op: &Op) -> Result<(), TestCaseError> {
@@ -741,9 +734,10 @@ impl Run<'_> {
         let Outcome { call, status, reals } = outcome;
         let lines: Vec<LogLine> = self.f.lines();
         if let Op::Null(_) = op {
-            return ensure(status == ERROR && lines.is_empty(), || format!("{op:?}: {status}, {lines:?}"));
+            prop_assert!(status == ERROR && lines.is_empty(), "{op:?}: {status}, {lines:?}");
+            return Ok(());
         }
-        let allowed = rules3::allowed(self.interface, call, before.st);
+        let allowed = Fmi3.allowed(self.interface, call, before.st);
         {
             let reached = &mut REACHED.lock().unwrap()[before.st as usize];
             reached.0 += 1;
@@ -755,34 +749,32 @@ impl Run<'_> {
                 self.interface, before.st
             )
         };
-        ensure(status < FATAL, || format!("{}: fmi3Fatal or no status at all", context()))?;
+        prop_assert!(status < FATAL, "{}: fmi3Fatal or no status at all", context());
         let passed = status == OK || status == WARNING;
         match (allowed, expect) {
-            (false, _) | (true, Expect::Error) => {
-                ensure(status == ERROR, || format!("{}: expected fmi3Error", context()))?
-            }
-            (true, Expect::Ok) => ensure(passed, || format!("{}: expected fmi3OK", context()))?,
+            (false, _) | (true, Expect::Error) => prop_assert!(status == ERROR, "{}: expected fmi3Error", context()),
+            (true, Expect::Ok) => prop_assert!(passed, "{}: expected fmi3OK", context()),
             (true, Expect::Any) => {}
         }
         // Section 2.3.1 of the standard: the reason, with this status, and no line above it.
         let needs_line = status == ERROR || (status != OK && before.logging_all);
-        ensure(!needs_line || lines.iter().any(|l| l.status == status && !l.message.is_empty()), || {
-            format!("{}: no log line of that status", context())
-        })?;
-        ensure(lines.iter().all(|l| l.status <= status), || format!("{}: a log line above the status", context()))?;
+        prop_assert!(
+            !needs_line || lines.iter().any(|l| l.status == status && !l.message.is_empty()),
+            "{}: no log line of that status",
+            context()
+        );
+        prop_assert!(lines.iter().all(|l| l.status <= status), "{}: a log line above the status", context());
         let declared = |c: &str| fmu_export::core::logger::CATEGORIES.iter().any(|k| k.name == c);
-        ensure(lines.iter().all(|l| declared(&l.category)), || format!("{}: an undeclared category", context()))?;
-        ensure(self.bystander.lines().is_empty(), || format!("{}: a line reached another instance", context()))?;
+        prop_assert!(lines.iter().all(|l| declared(&l.category)), "{}: an undeclared category", context());
+        prop_assert!(self.bystander.lines().is_empty(), "{}: a line reached another instance", context());
         if passed {
-            ensure(reals.iter().all(|x| x.is_finite()), || format!("{}: Float64 {reals:?}", context()))?;
+            prop_assert!(reals.iter().all(|x| x.is_finite()), "{}: Float64 {reals:?}", context());
         }
         if let (Op::GetVector { which: 0, .. }, true, Some(x)) = (op, passed, before.x) {
-            ensure(reals == x, || format!("{}: states read {reals:?}, last set {x:?}", context()))?;
+            prop_assert!(reals == x, "{}: states read {reals:?}, last set {x:?}", context());
         }
         if status == DISCARD {
-            ensure(matches!(op, Op::DoStep { .. }), || {
-                format!("{}: fmi3Discard from a call that never discards", context())
-            })?;
+            prop_assert!(matches!(op, Op::DoStep { .. }), "{}: fmi3Discard from a call that never discards", context());
         }
         self.follow(op, call, status, &reals);
         Ok(())

@@ -1,7 +1,8 @@
 //! Call-sequence fuzzing of the Model Exchange interface: proptest drives arbitrary sequences
 //! of the functions a Modelica tool's solver calls, with good and bad arguments, and checks
-//! every status against a second implementation of the FMI 2.0 Model Exchange state machine
-//! (section 3.2.3) written here from the standard, not from `fmu-export/src/instance.rs`.
+//! every status against the FMI 2.0 Model Exchange state machine (section 3.2.3) as the
+//! layer's oracle writes it from the standard (`fmu_export::testing::oracle`), not from
+//! `fmu-export/src/fmi2/phase.rs`.
 //!
 //! Checked after every call: nothing panics or aborts; the status is the oracle's (fmi2OK for
 //! a well-formed call in a state that allows it, fmi2Error otherwise, and the instance is in
@@ -15,13 +16,16 @@ mod common;
 
 use common::{Fmu, LogLine, ERROR, NX, OK};
 use fmi_sys::fmi2::*;
+use fmu_export::testing::event_info;
+use fmu_export::testing::oracle::Version::Fmi2;
+use fmu_export::testing::oracle::{Call, Settable, State as St};
 use oscillatable_pack_chassis::exports::*;
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
-
 /// The states of section 3.2.3 (a sequence without the panic hook reaches all but Fatal).
-use fmu_export::testing::rules::{self, Call, Settable, State as St};
 use St::*;
+
+const ME: fmu_export::Interface = fmu_export::Interface::ModelExchange;
 
 #[derive(Debug, Clone)]
 enum Op {
@@ -139,18 +143,13 @@ fn vr(name: &str) -> u32 {
     common::vr(name)
 }
 
-/// One step of the oracle: whether `op` is allowed in `st` (section 3.2.3's table, from the
-/// layer's testing rules).
-fn allowed(op: &Op, st: St) -> bool {
-    let me = fmu_export::Interface::ModelExchange;
-    let call = match op {
+/// The row of the standard's table that `op` calls.
+fn row(op: &Op) -> Call {
+    match op {
         Op::Setup => Call::SetupExperiment,
         Op::EnterInit => Call::EnterInitializationMode,
         Op::ExitInit => Call::ExitInitializationMode,
-        // vx, delta and mu are inputs, Kb a tunable parameter, dynamics a fixed one.
-        Op::SetInput { .. } | Op::SetMu(_) => return rules::settable(me, Settable::Input, st),
-        Op::SetKb(_) => return rules::settable(me, Settable::TunableParameter, st),
-        Op::SetDynamics(_) => return rules::settable(me, Settable::FixedParameter, st),
+        Op::SetInput { .. } | Op::SetMu(_) | Op::SetKb(_) | Op::SetDynamics(_) => Call::Set,
         Op::SetTime(_) => Call::SetTime,
         Op::SetStates { .. } => Call::SetContinuousStates,
         Op::GetStates(_) | Op::GetDerivatives(_) | Op::GetEventIndicators(_) => Call::GetModelVector,
@@ -166,22 +165,29 @@ fn allowed(op: &Op, st: St) -> bool {
         Op::Reset => Call::Reset,
         Op::GetFmuState | Op::SetFmuState => Call::FmuState,
         Op::Restart | Op::RestartNonlinear => unreachable!("expanded by apply"),
+    }
+}
+
+/// One step of the oracle: whether `op` is allowed in `st` (section 3.2.3's table and the
+/// footnotes of fmi2SetXXX, from the layer's oracle).
+fn allowed(op: &Op, st: St) -> bool {
+    // vx, delta and mu are inputs, Kb a tunable parameter, dynamics a fixed one.
+    let kind = match op {
+        Op::SetInput { .. } | Op::SetMu(_) => Some(Settable::Input),
+        Op::SetKb(_) => Some(Settable::TunableParameter),
+        Op::SetDynamics(_) => Some(Settable::FixedParameter),
+        _ => None,
     };
-    rules::allowed(me, call, st)
+    match kind {
+        Some(kind) => Fmi2.settable(ME, kind, st),
+        None => Fmi2.allowed(ME, row(op), st),
+    }
 }
 
 struct Run {
     f: Fmu,
     shadow: Shadow,
     saved: Option<(fmi2FMUstate, Shadow)>,
-}
-
-fn ensure(ok: bool, what: impl FnOnce() -> String) -> Result<(), TestCaseError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(TestCaseError::fail(what()))
-    }
 }
 
 impl Run {
@@ -212,7 +218,7 @@ impl Run {
                 }
                 Op::EnterEventMode => fmi2EnterEventMode(c),
                 Op::NewDiscreteStates => {
-                    let mut info = std::mem::zeroed::<fmi2EventInfo>();
+                    let mut info = event_info();
                     fmi2NewDiscreteStates(c, &mut info)
                 }
                 Op::EnterContinuousTimeMode => fmi2EnterContinuousTimeMode(c),
@@ -248,19 +254,14 @@ impl Run {
         (status, reals)
     }
 
-    /// The oracle's status for a call that is allowed in the current state, and its effect.
+    /// The oracle's status for a call that is allowed in the current state, and its effect on
+    /// what the instance holds (where it leads, the oracle's `after` says).
     fn expect(&mut self, op: &Op) -> fmi2Status {
         let s = &mut self.shadow;
         let ok = match op {
             Op::Setup => true,
-            Op::EnterInit => {
-                s.st = InitializationMode;
-                true
-            }
-            Op::ExitInit => {
-                s.st = EventMode;
-                s.kb_physical
-            }
+            Op::EnterInit => true,
+            Op::ExitInit => s.kb_physical,
             Op::SetInput { vx, value } => value.is_finite() && (!vx || *value >= 0.0),
             Op::SetKb(k) => {
                 if !k.is_finite() {
@@ -291,21 +292,11 @@ impl Run {
                 *d == 1 || *d == 2
             }
             Op::SetMu(mu) => *mu > 0.0 && *mu <= 2.0,
-            Op::EnterEventMode => {
-                s.st = EventMode;
-                true
-            }
-            Op::EnterContinuousTimeMode => {
-                s.st = ContinuousTimeMode;
-                true
-            }
+            Op::EnterEventMode | Op::EnterContinuousTimeMode => true,
             Op::NewDiscreteStates | Op::CompletedIntegratorStep => true,
             Op::GetOutputs | Op::GetDirectionalDerivative => s.kb_physical || !s.nonlinear,
             Op::DoStep => false,
-            Op::Terminate => {
-                s.st = Terminated;
-                true
-            }
+            Op::Terminate => true,
             Op::Reset => {
                 *s = Shadow::new();
                 true
@@ -346,18 +337,21 @@ impl Run {
         let reached = &mut REACHED.lock().unwrap()[before.st as usize];
         reached.0 += 1;
         reached.1 += (status == OK) as u64;
-        ensure(status == expected, || {
-            format!("{op:?} in {:?}: status {status}, expected {expected}; log {lines:?}", before.st)
-        })?;
+        prop_assert!(
+            status == expected,
+            "{op:?} in {:?}: status {status}, expected {expected}; log {lines:?}",
+            before.st
+        );
+        // From the state `expect` left: a restored snapshot's, or the one before the call.
+        self.shadow.st = Fmi2.after(ME, Some(row(op)), Some(self.shadow.st), status).expect("a known state");
         if status == ERROR {
-            self.shadow.st = Error;
-            ensure(lines.iter().any(|l| l.status == ERROR), || format!("{op:?}: fmi2Error without a logged reason"))?;
+            prop_assert!(lines.iter().any(|l| l.status == ERROR), "{op:?}: fmi2Error without a logged reason");
             return Ok(());
         }
-        ensure(lines.iter().all(|l| l.status < ERROR), || format!("{op:?} OK but logged an error: {lines:?}"))?;
-        ensure(reals.iter().all(|v| v.is_finite()), || format!("{op:?} returned {reals:?}"))?;
+        prop_assert!(lines.iter().all(|l| l.status < ERROR), "{op:?} OK but logged an error: {lines:?}");
+        prop_assert!(reals.iter().all(|v| v.is_finite()), "{op:?} returned {reals:?}");
         if let Op::GetStates(_) = op {
-            ensure(reals == self.shadow.x, || format!("states read {reals:?}, last set {:?}", self.shadow.x))?;
+            prop_assert!(reals == self.shadow.x, "states read {reals:?}, last set {:?}", self.shadow.x);
         }
         Ok(())
     }
@@ -371,7 +365,7 @@ fn execute(ops: &[Op]) -> Result<(), TestCaseError> {
     // The state vector and the state variables are one thing.
     if !matches!(run.shadow.st, Instantiated) {
         let (s, x) = run.f.get_real(&STATES);
-        ensure(s == OK && x == run.shadow.x, || format!("state variables {x:?} vs states {:?}", run.shadow.x))?;
+        prop_assert!(s == OK && x == run.shadow.x, "state variables {x:?} vs states {:?}", run.shadow.x);
     }
     Ok(())
 }

@@ -497,14 +497,7 @@ fn a_spinning_car_stays_finite_and_comes_to_rest_in_yaw() {
         f.set_dynamics(dynamics);
         assert_eq!(f.set_real(&[vr("vx"), vr("mu")], &[15.0, 0.6]), OK);
         assert_eq!(f.exit_init(), OK);
-        let mut info = fmi2EventInfo {
-            newDiscreteStatesNeeded: 0,
-            terminateSimulation: 0,
-            nominalsOfContinuousStatesChanged: 0,
-            valuesOfContinuousStatesChanged: 0,
-            nextEventTimeDefined: 0,
-            nextEventTime: 0.0,
-        };
+        let mut info = fmu_export::testing::event_info();
         assert_eq!(unsafe { fmi2NewDiscreteStates(f.c, &mut info) }, OK);
         assert_eq!(unsafe { fmi2EnterContinuousTimeMode(f.c) }, OK);
         let mut x = [0.0; NX];

@@ -1,30 +1,16 @@
-//! The arbitrary arguments both call-sequence drivers pass (driver.rs over FMI 2.0,
-//! driver3.rs over FMI 3.0): Reals, value references, counts, FMU-state pointers, times,
+//! The arbitrary arguments the call-sequence driver passes (calls.rs, over FMI 2.0 in
+//! driver.rs and FMI 3.0 in driver3.rs): Reals, value references, counts, FMU-state pointers, times,
 //! and the step budget that keeps one input from integrating for seconds.
 #![allow(dead_code)]
 
+use std::ffi::{c_char, CString};
 use std::ptr;
+
+use fmu_export::testing::fnv1a_64;
 
 use libfuzzer_sys::arbitrary::{self, Arbitrary};
 
-const SPECIAL: [f64; 16] = [
-    f64::NAN,
-    f64::INFINITY,
-    f64::NEG_INFINITY,
-    0.0,
-    -0.0,
-    f64::MAX,
-    -f64::MAX,
-    f64::MIN_POSITIVE,
-    5e-324,
-    1e300,
-    -1e300,
-    1e-3,
-    1.0,
-    -1.0,
-    0.5,
-    1e9,
-];
+const SPECIAL: [f64; 16] = fmu_export::testing::with_extreme_reals([1e-3, 1.0, -1.0, 0.5, 1e9]);
 
 /// A Real argument: a special value, a small multiple of 1e-3, or any bit pattern.
 #[derive(Arbitrary, Debug, Clone, Copy)]
@@ -103,10 +89,6 @@ pub enum Time {
     Off(F),
 }
 
-pub fn fnv1a_64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3))
-}
-
 /// A serialized state's bytes after the driver's mutations: `cut` bytes off the end, the
 /// `edits`, and (`reseal`) the trailing FNV-1a checksum recomputed so the edits get past it.
 pub fn mutate_blob(mut bytes: Vec<u8>, edits: &[(u16, u8)], reseal: bool, cut: u8) -> Vec<u8> {
@@ -123,6 +105,19 @@ pub fn mutate_blob(mut bytes: Vec<u8>, edits: &[(u16, u8)], reseal: bool, cut: u
         bytes[n..].copy_from_slice(&sum.to_le_bytes());
     }
     bytes
+}
+
+/// The strings of a set: NUL bytes made 1 so that each is one C string, or NULL.
+pub fn texts<V>(values: &[(V, Option<Vec<u8>>)]) -> Vec<Option<CString>> {
+    values
+        .iter()
+        .map(|(_, t)| t.as_ref().map(|b| CString::new(b.iter().map(|&c| c.max(1)).collect::<Vec<u8>>()).unwrap()))
+        .collect()
+}
+
+/// The pointers to pass for `texts`.
+pub fn text_ptrs(texts: &[Option<CString>]) -> Vec<*const c_char> {
+    texts.iter().map(|t| t.as_ref().map_or(ptr::null(), |t| t.as_ptr())).collect()
 }
 
 pub fn null_or<T>(null: bool, v: &mut [T]) -> *mut T {

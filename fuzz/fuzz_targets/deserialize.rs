@@ -13,21 +13,17 @@
 
 use std::ptr;
 
-use fmu_export::testing::{callbacks, Log};
 use fmi_sys::fmi2::*;
+use fmu_export::testing::{callbacks, fnv1a_64, Log};
+use fmu_export::FmuModel;
 use libfuzzer_sys::fuzz_target;
 use oscillatable_pack_chassis::exports::*;
-use fmu_export::FmuModel;
 use oscillatable_pack_chassis::ExportedModel;
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
 const WARNING: fmi2Status = fmi2Status_fmi2Warning;
 const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
 const ERROR: fmi2Status = fmi2Status_fmi2Error;
-
-fn fnv1a_64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3))
-}
 
 struct Instance {
     c: fmi2Component,

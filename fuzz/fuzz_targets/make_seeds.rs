@@ -6,8 +6,8 @@
 //!     cargo +nightly run --release --bin make_seeds -- seeds/deserialize
 use std::ptr;
 
-use fmu_export::testing::{callbacks, Log};
 use fmi_sys::fmi2::*;
+use fmu_export::testing::{callbacks, Log};
 use oscillatable_pack_chassis::exports::*;
 use oscillatable_pack_chassis::variables::VARIABLES;
 use oscillatable_pack_chassis::ExportedModel;

@@ -3,19 +3,20 @@
 //! instances on many threads, and flat memory over many life cycles. An FMU crate runs them
 //! all with `fmu_export::boundary_tests!(MyModel);` in one of its test files.
 //!
-//! The oracle is written from FMI 2.0 sections 4.2.4 (Co-Simulation) and 3.2.3 (Model
-//! Exchange), not from `phase.rs`. It takes from the model only what the model declares, as a
-//! master would from modelDescription.xml: value references, causality, variability and the
-//! start values; which call is allowed when, and what a call must return, comes from the
-//! standard.
+//! The oracle (`testing::oracle`) is written from FMI 2.0 sections 4.2.4 (Co-Simulation) and
+//! 3.2.3 (Model Exchange), not from `phase.rs`. It takes from the model only what the model
+//! declares, as a master would from modelDescription.xml: value references, causality,
+//! variability and the start values; which call is allowed when, and what a call must return,
+//! comes from the standard.
 
 use std::ffi::{c_char, CStr, CString};
 use std::ptr;
 
 use fmi_sys::fmi2::*;
 
-use super::rules::{self, Call, State as St};
-use super::{callbacks, Log, LogLine};
+use super::oracle::Version::Fmi2;
+use super::oracle::{self, Call, State as St};
+use super::{callbacks, event_info, Log, LogLine};
 use crate::core::model::{FmuModel, Interface};
 use crate::core::table::{Carrier, Causality, Value, Variability};
 use crate::fmi2::functions::Functions;
@@ -270,14 +271,7 @@ pub fn life_cycle(s: &Subject) {
     }
     let me = Fmu::new(s, "model-exchange", fmi2Type_fmi2ModelExchange).expect("Model Exchange is offered");
     me.initialize();
-    let mut info = fmi2EventInfo {
-        newDiscreteStatesNeeded: 0,
-        terminateSimulation: 0,
-        nominalsOfContinuousStatesChanged: 0,
-        valuesOfContinuousStatesChanged: 0,
-        nextEventTimeDefined: 0,
-        nextEventTime: 0.0,
-    };
+    let mut info = event_info();
     assert_eq!(call!(me, new_discrete_states, &mut info), OK);
     assert_eq!(call!(me, enter_continuous_time_mode), OK);
     let (mut x, mut dx) = (vec![f64::NAN; s.states], vec![f64::NAN; s.states]);
@@ -332,7 +326,7 @@ enum Op {
 }
 
 /// What the standard says a call returns in phase `st`, and the phase after it (the shared
-/// rules of `testing::rules`); a call that is not allowed returns fmi2Error and leaves the
+/// rules of `testing::oracle`); a call that is not allowed returns fmi2Error and leaves the
 /// instance in the error state.
 fn oracle(s: &Subject, op: Op, st: St) -> (fmi2Status, St) {
     let cs = Interface::CoSimulation;
@@ -351,18 +345,12 @@ fn oracle(s: &Subject, op: Op, st: St) -> (fmi2Status, St) {
         Op::NullArray => false,
         Op::SetStart(k) => {
             let v = &s.settable[k];
-            let kind = match (v.causality, v.variability) {
-                (Causality::Input, _) => Some(rules::Settable::Input),
-                (Causality::Parameter, Variability::Tunable) => Some(rules::Settable::TunableParameter),
-                (Causality::Parameter, _) => Some(rules::Settable::FixedParameter),
-                _ => None,
-            };
-            kind.is_some_and(|kind| rules::settable(cs, kind, st))
+            oracle::Settable::of(v.causality, v.variability).is_some_and(|kind| Fmi2.settable(cs, kind, st))
         }
-        _ => rules::allowed(cs, call, st),
+        _ => Fmi2.allowed(cs, call, st),
     };
     let status = if allowed { OK } else { ERROR };
-    (status, rules::after(cs, Some(call), Some(st), status).expect("a known state stays known"))
+    (status, Fmi2.after(cs, Some(call), Some(st), status).expect("a known state stays known"))
 }
 
 /// A small, seeded generator: the same seed gives the same cases on every machine.

@@ -2,12 +2,12 @@
 //! as an importer would, with a logger that records what the FMU says. The 3.0 logger is not
 //! variadic, so it is plain Rust.
 
-use std::ffi::{c_char, CStr, CString};
+use std::ffi::{CStr, CString};
 use std::ptr;
 
 use fmi_sys::fmi3::*;
 
-use super::{Log, LogLine};
+use super::{logged_text, Log, LogLine};
 use crate::fmi3::functions::Functions3;
 
 pub const OK: fmi3Status = fmi3Status_fmi3OK;
@@ -23,17 +23,10 @@ pub unsafe extern "C" fn record(
     category: fmi3String,
     message: fmi3String,
 ) {
-    let text = |p: *const c_char| {
-        if p.is_null() {
-            "<NULL>".to_owned()
-        } else {
-            // SAFETY: the FMU passes NUL-terminated strings that live during this call.
-            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-        }
-    };
-    // SAFETY: `env` is the Env3 an `Fmu3` owns, which outlives its instance.
-    let env = unsafe { &*(env as *const Env3) };
-    let line = LogLine { instance: String::new(), status, category: text(category), message: text(message) };
+    // SAFETY: `env` is the Env3 an `Fmu3` owns, which outlives its instance; the FMU passes
+    // NULL or NUL-terminated strings that live during this call.
+    let (env, category, message) = unsafe { (&*(env as *const Env3), logged_text(category), logged_text(message)) };
+    let line = LogLine { instance: String::new(), status, category, message };
     env.log.lock().unwrap_or_else(|p| p.into_inner()).push(line);
 }
 

@@ -18,11 +18,8 @@ use std::ptr;
 use fmi_sys::fmi2::*;
 
 use super::boundary::{Fmu, Subject, ERROR, OK};
+use super::fnv1a_64;
 use crate::core::table::Value;
-
-fn fnv1a_64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3))
-}
 
 /// `body` (a state without its checksum, or with a stale one cut off) with a new checksum.
 pub fn reseal(mut body: Vec<u8>) -> Vec<u8> {
