@@ -1706,22 +1706,20 @@ impl Harness {
         let mut boolean: fmi2Boolean = 77;
         let mut string: fmi2String = ptr::null();
         let kind = kind as fmi2StatusKind;
+        // fmi2Get(XXX)Status of `value`'s type, into `value` or NULL.
+        macro_rules! get {
+            ($func:ident, $value:ident) => {
+                self.check(slot, stringify!($func), allowed, |c| unsafe {
+                    $func(c, kind, if null { ptr::null_mut() } else { &mut $value })
+                })?
+            };
+        }
         let status = match which {
-            0 => self.check(slot, "fmi2GetStatus", allowed, |c| unsafe {
-                fmi2GetStatus(c, kind, if null { ptr::null_mut() } else { &mut status_value })
-            })?,
-            1 => self.check(slot, "fmi2GetRealStatus", allowed, |c| unsafe {
-                fmi2GetRealStatus(c, kind, if null { ptr::null_mut() } else { &mut real })
-            })?,
-            2 => self.check(slot, "fmi2GetIntegerStatus", allowed, |c| unsafe {
-                fmi2GetIntegerStatus(c, kind, if null { ptr::null_mut() } else { &mut int })
-            })?,
-            3 => self.check(slot, "fmi2GetBooleanStatus", allowed, |c| unsafe {
-                fmi2GetBooleanStatus(c, kind, if null { ptr::null_mut() } else { &mut boolean })
-            })?,
-            _ => self.check(slot, "fmi2GetStringStatus", allowed, |c| unsafe {
-                fmi2GetStringStatus(c, kind, if null { ptr::null_mut() } else { &mut string })
-            })?,
+            0 => get!(fmi2GetStatus, status_value),
+            1 => get!(fmi2GetRealStatus, real),
+            2 => get!(fmi2GetIntegerStatus, int),
+            3 => get!(fmi2GetBooleanStatus, boolean),
+            _ => get!(fmi2GetStringStatus, string),
         };
         if status == OK && which == 1 {
             ensure!(Some(real) == t, "fmi2LastSuccessfulTime = {real}, the FMU's time is {t:?}");

@@ -1,11 +1,24 @@
-//! The call-sequence driver, written once for both versions: three instance slots, the FMU
-//! states they hold, the step budget, and each instance's place in its state machine as the
-//! layer's oracle follows it through the statuses (`fmu_export::testing::oracle`); the checks
-//! every call's outcome must pass, and the calls whose arguments and checks FMI 2.0 and 3.0
-//! share. A version is a `Side` (driver.rs for 2.0, driver3.rs for 3.0): its vocabulary, its
-//! calls with their own arguments, and the checks of its logger.
+//! The call-sequence driver, written once for both versions: libFuzzer's bytes become calls
+//! on three instance slots, with the arguments of args.rs: value references known and
+//! unknown, counts that match, are 0 or are larger than the arrays (with NULL arrays only: a
+//! master that lies about a non-NULL array's length is outside any contract), NaN and the
+//! infinities, NULL pointers, FMU states that are NULL, foreign, freed or not states at all,
+//! serialized bytes mutated with and without a recomputed checksum.
+//!
+//! It checks what must hold whatever the arguments: nothing panics (libFuzzer's panic hook
+//! aborts even inside the boundary's catch_unwind), no status is fmiXFatal (the fuzz build has
+//! no panic hook) or not a status at all, every Real handed out with fmiXOK or fmiXWarning is
+//! finite; and, from the standard's state machines as the layer's oracle gives them
+//! (`fmu_export::testing::oracle`, the proptest fuzzers' too), that a call the standard does
+//! not allow in the instance's state returns fmiXError. The driver follows each instance's
+//! state through the statuses; after fmiXSetFMUstate it no longer knows it (the snapshot's
+//! state) until fmiXReset or a new instance.
+//!
+//! A version is a `Side` (driver.rs for 2.0, driver3.rs for 3.0): its calls with their own
+//! arguments, and the checks of its logger; `Table` is what the two tables of function
+//! pointers share.
 
-use std::ffi::{c_void, CString};
+use std::ffi::c_void;
 use std::ptr;
 
 use crate::args::{
@@ -17,6 +30,7 @@ use fmi_sys::fmi3::fmi3Byte;
 use fmu_export::fmi2::functions::Functions;
 use fmu_export::fmi3::functions::Functions3;
 use fmu_export::testing::oracle::{Follower, Version, FATAL, OK, WARNING};
+use fmu_export::testing::Declared;
 use fmu_export::{FmuModel, Interface};
 
 /// An instance as both versions hand it out (fmi2Component, fmi3Instance).
@@ -34,6 +48,14 @@ pub type SetTimeFn = Option<unsafe extern "C" fn(InstancePtr, f64) -> Status>;
 /// the byte of a serialized state: fmi2Byte is a C char, fmi3Byte an unsigned one).
 pub trait Table: 'static {
     type Byte;
+    /// "fmi2" or "fmi3".
+    const PREFIX: &'static str;
+    /// The name of the Real type: "Real" or "Float64".
+    const REAL: &'static str;
+    const STATE_NAMES: StateNames;
+    /// The C names and functions of the continuous states, their derivatives, the event
+    /// indicators and the nominals, in this order.
+    fn vectors(&self) -> [(&'static str, VectorFn); 4];
     fn free_instance(&self) -> Option<unsafe extern "C" fn(InstancePtr)>;
     fn get_fmu_state(&self) -> Option<unsafe extern "C" fn(InstancePtr, *mut StatePtr) -> Status>;
     fn set_fmu_state(&self) -> Option<unsafe extern "C" fn(InstancePtr, StatePtr) -> Status>;
@@ -49,10 +71,35 @@ pub trait Table: 'static {
     fn set_continuous_states(&self) -> SetVectorFn;
 }
 
+/// `Table` for the table `$table` of the version whose names begin with `$prefix`, whose
+/// Real is `$real`, whose FMU-state functions are named with `$state` (2.0 writes "FMUstate"
+/// and "DeSerialize", 3.0 "FMUState" and "Deserialize"), and whose state derivatives are got
+/// by `$derivatives`, named `$derivatives_name`.
 macro_rules! table {
-    ($table:ty, $byte:ty) => {
+    ($table:ty, $byte:ty, $prefix:literal, $real:literal, $state:literal, $deserialize:literal,
+     $derivatives:ident, $derivatives_name:literal) => {
         impl Table for $table {
             type Byte = $byte;
+            const PREFIX: &'static str = $prefix;
+            const REAL: &'static str = $real;
+            const STATE_NAMES: StateNames = StateNames {
+                get: concat!($prefix, "Get", $state),
+                set: concat!($prefix, "Set", $state),
+                free: concat!($prefix, "Free", $state),
+                size: concat!($prefix, "Serialized", $state, "Size"),
+                serialize: concat!($prefix, "Serialize", $state),
+                deserialize: concat!($prefix, $deserialize, $state),
+            };
+
+            fn vectors(&self) -> [(&'static str, VectorFn); 4] {
+                [
+                    (concat!($prefix, "GetContinuousStates"), self.get_continuous_states),
+                    (concat!($prefix, $derivatives_name), self.$derivatives),
+                    (concat!($prefix, "GetEventIndicators"), self.get_event_indicators),
+                    (concat!($prefix, "GetNominalsOfContinuousStates"), self.get_nominals_of_continuous_states),
+                ]
+            }
+
             table!(@get $table: free_instance -> Option<unsafe extern "C" fn(InstancePtr)>);
             table!(@get $table: get_fmu_state -> Option<unsafe extern "C" fn(InstancePtr, *mut StatePtr) -> Status>);
             table!(@get $table: set_fmu_state -> Option<unsafe extern "C" fn(InstancePtr, StatePtr) -> Status>);
@@ -74,19 +121,25 @@ macro_rules! table {
     };
 }
 
-table!(Functions, fmi2Byte);
-table!(Functions3, fmi3Byte);
+table!(Functions, fmi2Byte, "fmi2", "Real", "FMUstate", "DeSerialize", get_derivatives, "GetDerivatives");
+table!(
+    Functions3,
+    fmi3Byte,
+    "fmi3",
+    "Float64",
+    "FMUState",
+    "Deserialize",
+    get_continuous_state_derivatives,
+    "GetContinuousStateDerivatives"
+);
 
 /// What the driver knows of its FMU, as an importer knows it from modelDescription.xml.
 pub struct Fmu<T: 'static> {
     pub f: &'static T,
-    /// The GUID (2.0) or instantiation token (3.0): the same string.
-    pub token: CString,
+    pub declared: Declared,
     pub vrs: Vec<u32>,
     /// The Real input a run of steps sets before each step, if the FMU has one.
     pub input: Option<u32>,
-    pub states: usize,
-    pub event_indicators: usize,
     /// The value reference of the independent variable, where the description declares one
     /// (3.0).
     #[allow(dead_code)] // read by the 3.0 side only, which the 2.0 targets do not build
@@ -100,11 +153,9 @@ impl<T: 'static> Fmu<T> {
         let table = M::table();
         Fmu {
             f,
-            token: CString::new(fmu_export::fmi2::description::guid::<M>()).unwrap(),
+            declared: Declared::of::<M>(),
             vrs: table.variables.iter().map(|v| v.vr).chain(more.iter().copied()).collect(),
             input: input.map(|name| table.variables.iter().find(|v| v.name == name).expect("the input").vr),
-            states: table.states.len(),
-            event_indicators: M::EVENT_INDICATORS,
             time: None,
         }
     }
@@ -119,15 +170,6 @@ pub trait Side: Sized + 'static {
     /// What an instance keeps besides what every instance keeps: its logger's record.
     type Own;
 
-    /// "fmi2" or "fmi3".
-    const PREFIX: &'static str;
-    /// The name of the Real type: "Real" or "Float64".
-    const REAL: &'static str;
-    const STATE_NAMES: StateNames;
-
-    /// The C names and functions of the continuous states, their derivatives, the event
-    /// indicators and the nominals, in this order.
-    fn vector_fns(f: &Self::Functions) -> [(&'static str, VectorFn); 4];
     fn set_string(
         d: &Driver<'_, Self>,
         slot: u8,
@@ -145,8 +187,8 @@ pub trait Side: Sized + 'static {
     /// fmiXDoStep from `t` by `h`; `nulls` chooses which output pointer is NULL, where the
     /// version has them.
     fn do_step(d: &mut Driver<'_, Self>, slot: u8, t: f64, h: f64, nulls: u8);
-    /// After a restored snapshot: reads back the time, where a master steps on from, and
-    /// checks that call.
+    /// After a restored snapshot: reads back the time, where a master steps on from, with
+    /// `Driver::restored_time`.
     fn restored(d: &mut Driver<'_, Self>, slot: u8);
 }
 
@@ -241,16 +283,25 @@ impl<'a, S: Side> Driver<'a, S> {
         s
     }
 
+    /// The time `what` read back after a restored snapshot (`t`, if it returned `s` = OK),
+    /// where the driver's steps go on from; and the checks of that call.
+    pub fn restored_time(&mut self, slot: u8, what: &str, s: Status, t: f64) {
+        if let Some(inst) = self.inst(slot) {
+            inst.time = if s == OK { t } else { f64::NAN };
+        }
+        self.check(slot, what, s, &[t]);
+    }
+
     /// The checks every call's outcome must pass; `what` is the C name.
     pub fn check(&mut self, slot: u8, what: &str, status: Status, reals: &[f64]) {
-        let prefix = S::PREFIX;
+        let prefix = S::Functions::PREFIX;
         assert!(status <= FATAL, "{what}: {status} is not an {prefix}Status");
         assert_ne!(status, FATAL, "{what}: {prefix}Fatal without the panic hook");
         if status == OK || status == WARNING {
             assert!(
                 reals.iter().all(|x| x.is_finite()),
                 "{what}: a {} handed out with status {status}: {reals:?}",
-                S::REAL
+                S::Functions::REAL
             );
         }
         let i = slot as usize % 3;
@@ -287,22 +338,22 @@ impl<'a, S: Side> Driver<'a, S> {
         let t = time_arg(t, self.now(slot), 1e-3);
         // SAFETY: a live instance or NULL.
         let s = unsafe { (self.fmu.f.set_time().expect("set_time"))(self.c(slot), t) };
-        self.check(slot, &format!("{}SetTime", S::PREFIX), s, &[]);
+        self.check(slot, &format!("{}SetTime", S::Functions::PREFIX), s, &[]);
     }
 
     pub fn set_states(&mut self, slot: u8, values: &[F], count: Count) {
-        let (mut x, n, null) = states_arg(values, count, self.fmu.states);
+        let (mut x, n, null) = states_arg(values, count, self.fmu.declared.states);
         let set = self.fmu.f.set_continuous_states().expect("set_continuous_states");
         // SAFETY: a live instance or NULL, and an array of at least `n` or NULL.
         let s = unsafe { set(self.c(slot), null_or(null, &mut x), n) };
-        self.check(slot, &format!("{}SetContinuousStates", S::PREFIX), s, &[]);
+        self.check(slot, &format!("{}SetContinuousStates", S::Functions::PREFIX), s, &[]);
     }
 
-    /// One of the model's vectors (`which` chooses as `Side::vector_fns` orders them).
+    /// One of the model's vectors (`which` chooses as `Table::vectors` orders them).
     pub fn get_vector(&mut self, slot: u8, which: u8, count: Count, null: bool) {
-        let expected = if which % 4 == 2 { self.fmu.event_indicators } else { self.fmu.states };
+        let expected = if which % 4 == 2 { self.fmu.declared.event_indicators } else { self.fmu.declared.states };
         let (n, huge, mut out) = vector_arg(count, expected);
-        let (what, get) = S::vector_fns(self.fmu.f)[which as usize % 4];
+        let (what, get) = self.fmu.f.vectors()[which as usize % 4];
         // SAFETY: a live instance or NULL, and room for `n` values or NULL.
         let s = unsafe { (get.expect(what))(self.c(slot), null_or(null || huge, &mut out), n) };
         let handed = if null || huge { &[][..] } else { &out[..n.min(out.len())] };
@@ -315,7 +366,7 @@ impl<'a, S: Side> Driver<'a, S> {
         let mut x = text_ptrs(&texts);
         let (n, null) = count.of(v.len());
         let s = S::set_string(self, slot, null_or(null, &mut v), n, null_or(null, &mut x));
-        self.check(slot, &format!("{}SetString", S::PREFIX), s, &[]);
+        self.check(slot, &format!("{}SetString", S::Functions::PREFIX), s, &[]);
     }
 }
 
@@ -328,7 +379,7 @@ impl<S: Side> Drop for Driver<'_, S> {
 }
 
 impl<S: Side> StateCalls for Driver<'_, S> {
-    const NAMES: StateNames = S::STATE_NAMES;
+    const NAMES: StateNames = S::Functions::STATE_NAMES;
 
     fn state(&self, slot: u8, arg: StateArg) -> StatePtr {
         Driver::state(self, slot, arg)
@@ -348,11 +399,11 @@ impl<S: Side> StateCalls for Driver<'_, S> {
 
     // SAFETY (every call below): a live instance or NULL, and the pointers state_op passes.
     fn get(&mut self, slot: u8, into: *mut StatePtr) -> Status {
-        unsafe { (self.fmu.f.get_fmu_state().expect(S::STATE_NAMES.get))(self.c(slot), into) }
+        unsafe { (self.fmu.f.get_fmu_state().expect(S::Functions::STATE_NAMES.get))(self.c(slot), into) }
     }
 
     fn set(&mut self, slot: u8, state: StatePtr) -> Status {
-        unsafe { (self.fmu.f.set_fmu_state().expect(S::STATE_NAMES.set))(self.c(slot), state) }
+        unsafe { (self.fmu.f.set_fmu_state().expect(S::Functions::STATE_NAMES.set))(self.c(slot), state) }
     }
 
     fn restored(&mut self, slot: u8) {
@@ -360,21 +411,21 @@ impl<S: Side> StateCalls for Driver<'_, S> {
     }
 
     fn free(&mut self, slot: u8, state: *mut StatePtr) -> Status {
-        unsafe { (self.fmu.f.free_fmu_state().expect(S::STATE_NAMES.free))(self.c(slot), state) }
+        unsafe { (self.fmu.f.free_fmu_state().expect(S::Functions::STATE_NAMES.free))(self.c(slot), state) }
     }
 
     fn size(&mut self, slot: u8, state: StatePtr, size: *mut usize) -> Status {
-        let size_of = self.fmu.f.serialized_fmu_state_size().expect(S::STATE_NAMES.size);
+        let size_of = self.fmu.f.serialized_fmu_state_size().expect(S::Functions::STATE_NAMES.size);
         unsafe { size_of(self.c(slot), state, size) }
     }
 
     fn serialize(&mut self, slot: u8, state: StatePtr, bytes: *mut u8, n: usize) -> Status {
-        let serialize = self.fmu.f.serialize_fmu_state().expect(S::STATE_NAMES.serialize);
+        let serialize = self.fmu.f.serialize_fmu_state().expect(S::Functions::STATE_NAMES.serialize);
         unsafe { serialize(self.c(slot), state, bytes.cast(), n) }
     }
 
     fn deserialize(&mut self, slot: u8, bytes: &[u8], into: *mut StatePtr) -> Status {
-        let deserialize = self.fmu.f.deserialize_fmu_state().expect(S::STATE_NAMES.deserialize);
+        let deserialize = self.fmu.f.deserialize_fmu_state().expect(S::Functions::STATE_NAMES.deserialize);
         unsafe { deserialize(self.c(slot), bytes.as_ptr().cast(), bytes.len(), into) }
     }
 }

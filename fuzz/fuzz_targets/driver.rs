@@ -1,38 +1,23 @@
 //! FMI 2.0's side of the call-sequence driver (calls.rs) of `calls_chassis` and
-//! `calls_generator`: libFuzzer's bytes become a sequence of FMI 2.0 calls (through the FMU's table of function pointers, exactly
-//! the C ABI a master uses) on three instance slots, with arbitrary arguments: value
-//! references known and unknown, counts that match, are 0, are larger than the arrays (with
-//! NULL arrays only: a master that lies about a non-NULL array's length is outside any
-//! contract), NaN and the infinities, NULL pointers, FMU states that are NULL, foreign, freed
-//! or not states at all, serialized bytes mutated with and without a recomputed checksum,
-//! calls in any order and in any phase.
+//! `calls_generator`: the FMI 2.0 calls that libFuzzer's bytes become, through the FMU's table
+//! of function pointers (exactly the C ABI a master uses), in any order and in any phase:
+//! instantiation with every argument wrong, fmi2SetupExperiment, the four value types, the
+//! status functions, the input and output derivatives, and Model Exchange's calls.
 //!
-//! It checks what must hold whatever the arguments: nothing panics (libFuzzer's panic hook
-//! aborts even inside the boundary's catch_unwind), no status is fmi2Fatal (the fuzz build
-//! has no panic hook) or not a status at all, every fmi2Error of an instance with a logger is
-//! explained by an error line naming the instance, and every Real handed out with fmi2OK or
-//! fmi2Warning is finite; and, from the state machines of the standard as the layer's testing
-//! oracle gives them (`fmu_export::testing::oracle`, the proptest fuzzers' too), that a
-//! call the standard does not allow in the instance's state returns fmi2Error. The driver
-//! follows each instance's state through the statuses; after fmi2SetFMUstate it no longer
-//! knows it (the snapshot's state) until fmi2Reset or a new instance.
-#![allow(clippy::missing_safety_doc)]
+//! Besides what calls.rs checks of every call: every fmi2Error of an instance with a logger
+//! is explained by an error line naming the instance, and no line names another.
 
 use std::ffi::CString;
 use std::ptr;
 
-use crate::args::{name_choice, null_or, state_op, Count, StateNames, StateOp, Time, Vr, F};
-use crate::calls::{self, Inst, Side, Status, VectorFn};
+use crate::args::{name_choice, null_or, state_op, Count, StateOp, Time, Vr, F};
+use crate::calls::{self, Inst, Side, Status};
 use fmi_sys::fmi2::*;
 use fmu_export::fmi2::functions::Functions;
-use fmu_export::testing::oracle::Version;
+use fmu_export::testing::oracle::{Version, ERROR, OK, WARNING};
 use fmu_export::testing::{callbacks, event_info, Log};
 use fmu_export::Interface;
 use libfuzzer_sys::arbitrary::{self, Arbitrary};
-
-const OK: fmi2Status = fmi2Status_fmi2OK;
-const WARNING: fmi2Status = fmi2Status_fmi2Warning;
-const ERROR: fmi2Status = fmi2Status_fmi2Error;
 
 pub type Fmu = calls::Fmu<Functions>;
 pub type Driver<'a> = calls::Driver<'a, V2>;
@@ -190,26 +175,6 @@ impl Side for V2 {
     type Op = Op;
     type Own = Logged;
 
-    const PREFIX: &'static str = "fmi2";
-    const REAL: &'static str = "Real";
-    const STATE_NAMES: StateNames = StateNames {
-        get: "fmi2GetFMUstate",
-        set: "fmi2SetFMUstate",
-        free: "fmi2FreeFMUstate",
-        size: "fmi2SerializedFMUstateSize",
-        serialize: "fmi2SerializeFMUstate",
-        deserialize: "fmi2DeSerializeFMUstate",
-    };
-
-    fn vector_fns(f: &Functions) -> [(&'static str, VectorFn); 4] {
-        [
-            ("fmi2GetContinuousStates", f.get_continuous_states),
-            ("fmi2GetDerivatives", f.get_derivatives),
-            ("fmi2GetEventIndicators", f.get_event_indicators),
-            ("fmi2GetNominalsOfContinuousStates", f.get_nominals_of_continuous_states),
-        ]
-    }
-
     fn set_string(d: &Driver<'_>, slot: u8, vrs: *mut u32, n: usize, values: *mut fmi2String) -> Status {
         // SAFETY: a live instance or NULL, arrays of at least `n` or NULL.
         unsafe { (d.fmu.f.set_string.expect("set_string"))(d.c(slot), vrs, n, values) }
@@ -252,10 +217,7 @@ impl Side for V2 {
         let get = d.fmu.f.get_real_status.expect("fmi2GetRealStatus");
         // SAFETY: a live instance or NULL, and a writable Real.
         let s = unsafe { get(d.c(slot), fmi2StatusKind_fmi2LastSuccessfulTime, &mut t) };
-        if let Some(inst) = d.inst(slot) {
-            inst.time = if s == OK { t } else { f64::NAN };
-        }
-        d.check(slot, "fmi2GetRealStatus", s, &[t]);
+        d.restored_time(slot, "fmi2GetRealStatus", s, t);
     }
 
     fn op(d: &mut Driver<'_>, op: &Op) {
@@ -288,7 +250,7 @@ impl Side for V2 {
                     },
                     kinds[*kind as usize % 3],
                     match guid % 4 {
-                        0 | 1 => d.fmu.token.as_ptr(),
+                        0 | 1 => d.fmu.declared.token.as_ptr(),
                         2 => wrong.as_ptr(),
                         _ => ptr::null(),
                     },

@@ -1,37 +1,24 @@
-//! FMI 3.0's side of the call-sequence driver (calls.rs) of `calls_fmi3`: libFuzzer's bytes
-//! become a sequence of FMI 3.0 calls (through the FMU's `FUNCTIONS3`, the table an importer has after loading a 3.0
-//! binary) on three instance slots of both interfaces, with the arguments of args.rs: value
-//! references known and unknown, counts that match, are 0 or are larger than the arrays (with
-//! NULL arrays only), NaN and the infinities, NULL pointers, FMU states NULL, foreign, freed
-//! or not states at all, serialized bytes mutated with and without a recomputed checksum,
-//! instantiation with every argument wrong, calls in any order.
+//! FMI 3.0's side of the call-sequence driver (calls.rs) of `calls_fmi3`: the FMI 3.0 calls
+//! that libFuzzer's bytes become, through the FMU's `FUNCTIONS3` (the table an importer has
+//! after loading a 3.0 binary), on instances of both interfaces, in any order: instantiation
+//! with every argument wrong, every value type, the functions of features the FMU does not
+//! have, and the calls of Model Exchange and Co-Simulation.
 //!
-//! It checks what must hold whatever the arguments: nothing panics (libFuzzer's panic hook
-//! aborts even inside the boundary's catch_unwind), no status is fmi3Fatal (no panic hook in
-//! this build) or not a status; every fmi3Error is explained by an error line, no line has a
-//! status above the call's, and lines reach only the calling instance's environment (the 3.0
-//! logger has no instance name); every Float64 handed out with fmi3OK or fmi3Warning is
-//! finite; an instance is made only from arguments the FMU can honour; and, from the FMI 3.0
-//! state machines as `fmu_export::testing::oracle` gives them (the proptest fuzzers' oracle
-//! too), a call the standard does not allow in the instance's state returns fmi3Error. The
-//! driver follows each instance's state through the statuses; after fmi3SetFMUState it no
-//! longer knows it (the snapshot's state) until fmi3Reset or a new instance.
-#![allow(clippy::missing_safety_doc)]
+//! Besides what calls.rs checks of every call: every fmi3Error is explained by an error line,
+//! no line has a status above the call's, lines reach only the calling instance's environment
+//! (the 3.0 logger has no instance name), and an instance is made only from arguments the FMU
+//! can honour.
 
 use std::ptr;
 
-use crate::args::{name_choice, null_or, state_op, Count, StateNames, StateOp, Time, Vr, F};
-use crate::calls::{self, Inst, Side, Status, VectorFn};
+use crate::args::{name_choice, null_or, state_op, Count, StateOp, Time, Vr, F};
+use crate::calls::{self, Inst, Side, Status};
 use fmi_sys::fmi3::*;
 use fmu_export::fmi3::functions::Functions3;
 use fmu_export::testing::fmi3::{record, record_intermediate_update, Env3};
-use fmu_export::testing::oracle::Version;
+use fmu_export::testing::oracle::{Version, ERROR, OK, WARNING};
 use fmu_export::{FmuModel, Interface};
 use libfuzzer_sys::arbitrary::{self, Arbitrary};
-
-const OK: fmi3Status = fmi3Status_fmi3OK;
-const WARNING: fmi3Status = fmi3Status_fmi3Warning;
-const ERROR: fmi3Status = fmi3Status_fmi3Error;
 
 pub type Fmu = calls::Fmu<Functions3>;
 pub type Driver<'a> = calls::Driver<'a, V3>;
@@ -197,26 +184,6 @@ impl Side for V3 {
     /// The 3.0 logger has no instance name: its environment is how lines reach an instance.
     type Own = Box<Env3>;
 
-    const PREFIX: &'static str = "fmi3";
-    const REAL: &'static str = "Float64";
-    const STATE_NAMES: StateNames = StateNames {
-        get: "fmi3GetFMUState",
-        set: "fmi3SetFMUState",
-        free: "fmi3FreeFMUState",
-        size: "fmi3SerializedFMUStateSize",
-        serialize: "fmi3SerializeFMUState",
-        deserialize: "fmi3DeserializeFMUState",
-    };
-
-    fn vector_fns(f: &Functions3) -> [(&'static str, VectorFn); 4] {
-        [
-            ("fmi3GetContinuousStates", f.get_continuous_states),
-            ("fmi3GetContinuousStateDerivatives", f.get_continuous_state_derivatives),
-            ("fmi3GetEventIndicators", f.get_event_indicators),
-            ("fmi3GetNominalsOfContinuousStates", f.get_nominals_of_continuous_states),
-        ]
-    }
-
     fn set_string(d: &Driver<'_>, slot: u8, vrs: *mut u32, n: usize, values: *mut fmi3String) -> Status {
         // SAFETY: a live instance or NULL, arrays of at least `n` or NULL.
         unsafe { (d.fmu.f.set_string.expect("set_string"))(d.c(slot), vrs, n, values, n) }
@@ -278,10 +245,7 @@ impl Side for V3 {
         let time = d.fmu.time.expect("a 3.0 description declares time");
         // SAFETY: a live instance or NULL, one value reference and room for one value.
         let s = unsafe { get(d.c(slot), &time, 1, &mut t, 1) };
-        if let Some(inst) = d.inst(slot) {
-            inst.time = if s == OK { t } else { f64::NAN };
-        }
-        d.check(slot, "fmi3GetFloat64", s, &[t]);
+        d.restored_time(slot, "fmi3GetFloat64", s, t);
     }
 
     fn op(d: &mut Driver<'_>, op: &Op) {
@@ -317,7 +281,7 @@ impl Side for V3 {
                     _ => ptr::null(),
                 };
                 let c_token = match token % 4 {
-                    0 | 1 => d.fmu.token.as_ptr(),
+                    0 | 1 => d.fmu.declared.token.as_ptr(),
                     2 => wrong.as_ptr(),
                     _ => ptr::null(),
                 };
@@ -370,7 +334,7 @@ impl Side for V3 {
                 let c = call!(
                     instantiate_scheduled_execution,
                     c"se".as_ptr(),
-                    d.fmu.token.as_ptr(),
+                    d.fmu.declared.token.as_ptr(),
                     ptr::null(),
                     false,
                     true,
@@ -557,10 +521,14 @@ impl Side for V3 {
                     (
                         "fmi3GetNumberOfEventIndicators",
                         call!(get_number_of_event_indicators, c, p),
-                        d.fmu.event_indicators,
+                        d.fmu.declared.event_indicators,
                     )
                 } else {
-                    ("fmi3GetNumberOfContinuousStates", call!(get_number_of_continuous_states, c, p), d.fmu.states)
+                    (
+                        "fmi3GetNumberOfContinuousStates",
+                        call!(get_number_of_continuous_states, c, p),
+                        d.fmu.declared.states,
+                    )
                 };
                 assert!(s != OK || n == want, "{what}: {n}, but modelDescription.xml says {want}");
                 d.check(*slot, what, s, &[]);

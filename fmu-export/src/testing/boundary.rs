@@ -16,7 +16,7 @@ use fmi_sys::fmi2::*;
 
 use super::oracle::Version::Fmi2;
 use super::oracle::{self, Call, State as St};
-use super::{callbacks, event_info, Log, LogLine};
+use super::{callbacks, event_info, Declared, Log, LogLine};
 use crate::core::model::{FmuModel, Interface};
 use crate::core::table::{Carrier, Causality, Value, Variability};
 use crate::fmi2::functions::Functions;
@@ -40,12 +40,10 @@ pub struct Settable {
 pub struct Subject {
     pub name: &'static str,
     pub f: &'static Functions,
-    pub guid: CString,
+    pub declared: Declared,
     pub settable: Vec<Settable>,
     /// Real outputs: what a master reads after each step.
     pub outputs: Vec<u32>,
-    pub states: usize,
-    pub event_indicators: usize,
 }
 
 impl Subject {
@@ -55,7 +53,7 @@ impl Subject {
         Subject {
             name: M::MODEL_IDENTIFIER,
             f,
-            guid: CString::new(crate::fmi2::description::guid::<M>()).expect("a GUID has no NUL"),
+            declared: Declared::of::<M>(),
             settable: table
                 .variables
                 .iter()
@@ -74,8 +72,6 @@ impl Subject {
                 .filter(|v| v.causality == Causality::Output && v.ty.carrier() == Carrier::Real)
                 .map(|v| v.vr)
                 .collect(),
-            states: table.states.len(),
-            event_indicators: M::EVENT_INDICATORS,
         }
     }
 }
@@ -108,7 +104,7 @@ impl<'s> Fmu<'s> {
             (s.f.instantiate.expect("FUNCTIONS has instantiate"))(
                 name.as_ptr(),
                 kind,
-                s.guid.as_ptr(),
+                s.declared.token.as_ptr(),
                 location.as_ptr(),
                 &cb,
                 0,
@@ -265,7 +261,7 @@ pub fn life_cycle(s: &Subject) {
         s.name
     );
     assert!(f.errors().is_empty(), "{}: {:?}", s.name, f.errors());
-    if s.states == 0 {
+    if s.declared.states == 0 {
         assert!(Fmu::new(s, "me", fmi2Type_fmi2ModelExchange).is_none(), "{}: no states, so no Model Exchange", s.name);
         return;
     }
@@ -274,18 +270,18 @@ pub fn life_cycle(s: &Subject) {
     let mut info = event_info();
     assert_eq!(call!(me, new_discrete_states, &mut info), OK);
     assert_eq!(call!(me, enter_continuous_time_mode), OK);
-    let (mut x, mut dx) = (vec![f64::NAN; s.states], vec![f64::NAN; s.states]);
-    assert_eq!(call!(me, get_continuous_states, x.as_mut_ptr(), s.states), OK);
-    assert_eq!(call!(me, get_derivatives, dx.as_mut_ptr(), s.states), OK, "{:?}", me.errors());
+    let (mut x, mut dx) = (vec![f64::NAN; s.declared.states], vec![f64::NAN; s.declared.states]);
+    assert_eq!(call!(me, get_continuous_states, x.as_mut_ptr(), s.declared.states), OK);
+    assert_eq!(call!(me, get_derivatives, dx.as_mut_ptr(), s.declared.states), OK, "{:?}", me.errors());
     assert!(x.iter().chain(&dx).all(|v| v.is_finite()), "{}: states {x:?}, derivatives {dx:?}", s.name);
-    let mut z = vec![f64::NAN; s.event_indicators];
-    assert_eq!(call!(me, get_event_indicators, z.as_mut_ptr(), s.event_indicators), OK);
+    let mut z = vec![f64::NAN; s.declared.event_indicators];
+    assert_eq!(call!(me, get_event_indicators, z.as_mut_ptr(), s.declared.event_indicators), OK);
     assert!(z.iter().all(|v| v.is_finite()));
     // One explicit Euler step, as the simplest importer would take it.
     let h = 1e-3;
     let next: Vec<f64> = x.iter().zip(&dx).map(|(x, d)| x + h * d).collect();
     assert_eq!(call!(me, set_time, h), OK);
-    assert_eq!(call!(me, set_continuous_states, next.as_ptr(), s.states), OK);
+    assert_eq!(call!(me, set_continuous_states, next.as_ptr(), s.declared.states), OK);
     let (mut enter, mut stop) = (-1 as fmi2Boolean, -1 as fmi2Boolean);
     assert_eq!(call!(me, completed_integrator_step, 1, &mut enter, &mut stop), OK);
     assert!(stop == 0 && (enter == 0 || enter == 1));

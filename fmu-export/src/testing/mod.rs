@@ -3,10 +3,12 @@
 //! Compiled only with the `testing` feature, which only dev-dependencies enable.
 #![allow(clippy::missing_safety_doc)]
 
-use std::ffi::{c_char, c_int, c_void, CStr};
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::sync::Mutex;
 
 use fmi_sys::fmi2::*;
+
+use crate::core::model::FmuModel;
 
 /// One message the FMU sent to the logger.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,6 +88,25 @@ pub fn callbacks(log: *const Log) -> fmi2CallbackFunctions {
         freeMemory: None,
         stepFinished: None,
         componentEnvironment: log as *mut c_void,
+    }
+}
+
+/// What an importer reads of an FMU's identity and sizes from its modelDescription.xml.
+#[derive(Debug, Clone)]
+pub struct Declared {
+    /// The GUID (2.0), which is also the instantiation token (3.0).
+    pub token: CString,
+    pub states: usize,
+    pub event_indicators: usize,
+}
+
+impl Declared {
+    pub fn of<M: FmuModel>() -> Declared {
+        Declared {
+            token: CString::new(crate::fmi2::description::guid::<M>()).expect("a GUID has no NUL"),
+            states: M::table().states.len(),
+            event_indicators: M::EVENT_INDICATORS,
+        }
     }
 }
 
