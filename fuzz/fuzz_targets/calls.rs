@@ -33,6 +33,16 @@ use fmu_export::testing::oracle::{Follower, Version, FATAL, OK, WARNING};
 use fmu_export::testing::Declared;
 use fmu_export::{FmuModel, Interface};
 
+/// A call through the table `$f` of the function `$func`, with the driver's arguments.
+macro_rules! call {
+    ($f:expr, $func:ident $(, $arg:expr)*) => {{
+        // SAFETY: the driver passes a live instance or NULL, arrays of at least the count it
+        // passes or NULL, and writable outputs or NULL.
+        unsafe { ($f.$func.expect(stringify!($func)))($($arg),*) }
+    }};
+}
+pub(crate) use call;
+
 /// An instance as both versions hand it out (fmi2Component, fmi3Instance).
 pub type InstancePtr = *mut c_void;
 /// Both versions' statuses are C unsigned ints, numbered alike.
@@ -245,6 +255,11 @@ impl<'a, S: Side> Driver<'a, S> {
 
     pub fn vr(&self, v: Vr) -> u32 {
         v.get(&self.fmu.vrs)
+    }
+
+    /// The value references and the values of a set of Reals.
+    pub fn reals(&self, values: &[(Vr, F)]) -> (Vec<u32>, Vec<f64>) {
+        values.iter().map(|(r, x)| (self.vr(*r), x.get())).unzip()
     }
 
     pub fn state(&self, slot: u8, s: StateArg) -> StatePtr {

@@ -11,7 +11,7 @@ use std::ffi::CString;
 use std::ptr;
 
 use crate::args::{name_choice, null_or, state_op, Count, StateOp, Time, Vr, F};
-use crate::calls::{self, Inst, Side, Status};
+use crate::calls::{self, call, Inst, Side, Status};
 use fmi_sys::fmi2::*;
 use fmu_export::fmi2::functions::Functions;
 use fmu_export::testing::oracle::{Version, ERROR, OK, WARNING};
@@ -222,13 +222,6 @@ impl Side for V2 {
 
     fn op(d: &mut Driver<'_>, op: &Op) {
         let f = d.fmu.f;
-        macro_rules! call {
-            ($func:ident $(, $arg:expr)*) => {{
-                // SAFETY: the driver passes a live instance or NULL, arrays of at least the
-                // count it passes or NULL, and writable outputs or NULL.
-                unsafe { (f.$func.expect(stringify!($func)))($($arg),*) }
-            }};
-        }
         match op {
             Op::Instantiate { slot, kind, guid, name, location, callbacks: cb, logging } => {
                 d.release(*slot);
@@ -242,6 +235,7 @@ impl Side for V2 {
                 let no_logger = fmi2CallbackFunctions { logger: None, ..functions };
                 let kinds = [fmi2Type_fmi2CoSimulation, fmi2Type_fmi2ModelExchange, 7];
                 let c = call!(
+                    f,
                     instantiate,
                     match choice {
                         0 => c_name.as_ptr(),
@@ -282,11 +276,12 @@ impl Side for V2 {
                     .map(|k| if *k as usize % 8 >= names.len() { ptr::null() } else { names[*k as usize % 8].as_ptr() })
                     .collect();
                 let (n, null) = count.of(ptrs.len());
-                let s = call!(set_debug_logging, d.c(*slot), *on as fmi2Boolean, n, null_or(null, &mut ptrs));
+                let s = call!(f, set_debug_logging, d.c(*slot), *on as fmi2Boolean, n, null_or(null, &mut ptrs));
                 d.check(*slot, "fmi2SetDebugLogging", s, &[]);
             }
             Op::Setup { slot, tolerance, start, stop } => {
                 let s = call!(
+                    f,
                     setup_experiment,
                     d.c(*slot),
                     tolerance.is_some() as fmi2Boolean,
@@ -319,16 +314,16 @@ impl Side for V2 {
             }
             Op::Initialize(slot) => {
                 let c = d.c(*slot);
-                let s = call!(setup_experiment, c, 0, 0.0, 0.0, 0, 0.0);
+                let s = call!(f, setup_experiment, c, 0, 0.0, 0.0, 0, 0.0);
                 if s == OK {
                     if let Some(inst) = d.inst(*slot) {
                         inst.time = 0.0;
                     }
                 }
                 d.check(*slot, "fmi2SetupExperiment", s, &[]);
-                let s = call!(enter_initialization_mode, c);
+                let s = call!(f, enter_initialization_mode, c);
                 d.check(*slot, "fmi2EnterInitializationMode", s, &[]);
-                let s = call!(exit_initialization_mode, c);
+                let s = call!(f, exit_initialization_mode, c);
                 d.check(*slot, "fmi2ExitInitializationMode", s, &[]);
             }
             Op::GetReal { slot, vrs, count, null_vrs, null_values } => {
@@ -336,6 +331,7 @@ impl Side for V2 {
                 let (n, null) = count.of(v.len());
                 let mut out = vec![0.0; v.len().max(n.min(8))];
                 let s = call!(
+                    f,
                     get_real,
                     d.c(*slot),
                     null_or(null || *null_vrs, &mut v),
@@ -346,10 +342,10 @@ impl Side for V2 {
                 d.check(*slot, "fmi2GetReal", s, handed);
             }
             Op::SetReal { slot, values, count, null_vrs, null_values } => {
-                let mut v: Vec<u32> = values.iter().map(|(r, _)| d.vr(*r)).collect();
-                let mut x: Vec<f64> = values.iter().map(|(_, x)| x.get()).collect();
+                let (mut v, mut x) = d.reals(values);
                 let (n, null) = count.of(v.len());
                 let s = call!(
+                    f,
                     set_real,
                     d.c(*slot),
                     null_or(null || *null_vrs, &mut v),
@@ -363,9 +359,9 @@ impl Side for V2 {
                 let (n, null) = count.of(v.len());
                 let mut out = vec![0 as fmi2Integer; v.len()];
                 let s = if matches!(op, Op::GetInteger { .. }) {
-                    call!(get_integer, d.c(*slot), null_or(null, &mut v), n, null_or(null, &mut out))
+                    call!(f, get_integer, d.c(*slot), null_or(null, &mut v), n, null_or(null, &mut out))
                 } else {
-                    call!(get_boolean, d.c(*slot), null_or(null, &mut v), n, null_or(null, &mut out))
+                    call!(f, get_boolean, d.c(*slot), null_or(null, &mut v), n, null_or(null, &mut out))
                 };
                 d.check(*slot, "fmi2GetInteger/Boolean", s, &[]);
             }
@@ -374,9 +370,9 @@ impl Side for V2 {
                 let mut x: Vec<fmi2Integer> = values.iter().map(|(_, x)| *x).collect();
                 let (n, null) = count.of(v.len());
                 let s = if matches!(op, Op::SetInteger { .. }) {
-                    call!(set_integer, d.c(*slot), null_or(null, &mut v), n, null_or(null, &mut x))
+                    call!(f, set_integer, d.c(*slot), null_or(null, &mut v), n, null_or(null, &mut x))
                 } else {
-                    call!(set_boolean, d.c(*slot), null_or(null, &mut v), n, null_or(null, &mut x))
+                    call!(f, set_boolean, d.c(*slot), null_or(null, &mut v), n, null_or(null, &mut x))
                 };
                 d.check(*slot, "fmi2SetInteger/Boolean", s, &[]);
             }
@@ -384,7 +380,7 @@ impl Side for V2 {
                 let mut v: Vec<u32> = vrs.iter().map(|r| d.vr(*r)).collect();
                 let (n, null) = count.of(v.len());
                 let mut out: Vec<fmi2String> = vec![ptr::null(); v.len()];
-                let s = call!(get_string, d.c(*slot), null_or(null, &mut v), n, null_or(null, &mut out));
+                let s = call!(f, get_string, d.c(*slot), null_or(null, &mut v), n, null_or(null, &mut out));
                 d.check(*slot, "fmi2GetString", s, &[]);
             }
             Op::SetString { slot, values, count } => d.set_strings(*slot, values, *count),
@@ -396,27 +392,37 @@ impl Side for V2 {
                     (0 as fmi2Status, 0.0, 0 as fmi2Integer, 0 as fmi2Boolean, ptr::null());
                 let s = match which % 5 {
                     0 => {
-                        call!(get_status, c, *kind as fmi2StatusKind, if *null { ptr::null_mut() } else { &mut status })
+                        call!(
+                            f,
+                            get_status,
+                            c,
+                            *kind as fmi2StatusKind,
+                            if *null { ptr::null_mut() } else { &mut status }
+                        )
                     }
                     1 => call!(
+                        f,
                         get_real_status,
                         c,
                         *kind as fmi2StatusKind,
                         if *null { ptr::null_mut() } else { &mut real }
                     ),
                     2 => call!(
+                        f,
                         get_integer_status,
                         c,
                         *kind as fmi2StatusKind,
                         if *null { ptr::null_mut() } else { &mut int }
                     ),
                     3 => call!(
+                        f,
                         get_boolean_status,
                         c,
                         *kind as fmi2StatusKind,
                         if *null { ptr::null_mut() } else { &mut b }
                     ),
                     _ => call!(
+                        f,
                         get_string_status,
                         c,
                         *kind as fmi2StatusKind,
@@ -437,6 +443,7 @@ impl Side for V2 {
                 let c = d.c(*slot);
                 let s = if *get {
                     call!(
+                        f,
                         get_real_output_derivatives,
                         c,
                         null_or(null, &mut v),
@@ -446,6 +453,7 @@ impl Side for V2 {
                     )
                 } else {
                     call!(
+                        f,
                         set_real_input_derivatives,
                         c,
                         null_or(null, &mut v),
@@ -463,6 +471,7 @@ impl Side for V2 {
                 let (nk, null) = count.of(k.len());
                 let mut out = vec![0.0; u.len()];
                 let s = call!(
+                    f,
                     get_directional_derivative,
                     d.c(*slot),
                     u.as_mut_ptr(),
@@ -480,7 +489,7 @@ impl Side for V2 {
             }
             Op::NewDiscreteStates { slot, null } => {
                 let mut info = event_info();
-                let s = call!(new_discrete_states, d.c(*slot), if *null { ptr::null_mut() } else { &mut info });
+                let s = call!(f, new_discrete_states, d.c(*slot), if *null { ptr::null_mut() } else { &mut info });
                 d.check(*slot, "fmi2NewDiscreteStates", s, &[]);
             }
             Op::EnterContinuousTimeMode(slot) => {
@@ -490,6 +499,7 @@ impl Side for V2 {
                 let (mut enter, mut stop) = (0 as fmi2Boolean, 0 as fmi2Boolean);
                 let s = if *null {
                     call!(
+                        f,
                         completed_integrator_step,
                         d.c(*slot),
                         *prior as fmi2Boolean,
@@ -497,7 +507,7 @@ impl Side for V2 {
                         ptr::null_mut()
                     )
                 } else {
-                    call!(completed_integrator_step, d.c(*slot), *prior as fmi2Boolean, &mut enter, &mut stop)
+                    call!(f, completed_integrator_step, d.c(*slot), *prior as fmi2Boolean, &mut enter, &mut stop)
                 };
                 d.check(*slot, "fmi2CompletedIntegratorStep", s, &[]);
             }

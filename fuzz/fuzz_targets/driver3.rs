@@ -12,7 +12,7 @@
 use std::ptr;
 
 use crate::args::{name_choice, null_or, state_op, Count, StateOp, Time, Vr, F};
-use crate::calls::{self, Inst, Side, Status};
+use crate::calls::{self, call, Inst, Side, Status};
 use fmi_sys::fmi3::*;
 use fmu_export::fmi3::functions::Functions3;
 use fmu_export::testing::fmi3::{record, record_intermediate_update, Env3};
@@ -250,13 +250,6 @@ impl Side for V3 {
 
     fn op(d: &mut Driver<'_>, op: &Op) {
         let f = d.fmu.f;
-        macro_rules! call {
-            ($func:ident $(, $arg:expr)*) => {{
-                // SAFETY: the driver passes a live instance or NULL, arrays of at least the
-                // count it passes or NULL, and writable outputs or NULL.
-                unsafe { (f.$func.expect(stringify!($func)))($($arg),*) }
-            }};
-        }
         match op {
             Op::Instantiate {
                 slot,
@@ -294,11 +287,12 @@ impl Side for V3 {
                 let n_required = (*required % 4) as usize;
                 let required_vrs: Vec<u32> = d.fmu.vrs.iter().take(n_required).copied().collect();
                 let c = if *me {
-                    call!(instantiate_model_exchange, c_name, c_token, c_resource, false, *logging, env_ptr, log)
+                    call!(f, instantiate_model_exchange, c_name, c_token, c_resource, false, *logging, env_ptr, log)
                 } else {
                     let update: fmi3IntermediateUpdateCallback =
                         if *intermediate_update { Some(record_intermediate_update) } else { None };
                     call!(
+                        f,
                         instantiate_co_simulation,
                         c_name,
                         c_token,
@@ -332,6 +326,7 @@ impl Side for V3 {
                 let env = Box::new(Env3::default());
                 let log: fmi3LogMessageCallback = if *logger { Some(record) } else { None };
                 let c = call!(
+                    f,
                     instantiate_scheduled_execution,
                     c"se".as_ptr(),
                     d.fmu.declared.token.as_ptr(),
@@ -353,11 +348,12 @@ impl Side for V3 {
                 let mut ptrs: Vec<fmi3String> =
                     categories.iter().map(|k| names.get(*k as usize % 8).map_or(ptr::null(), |n| n.as_ptr())).collect();
                 let (n, null) = count.of(ptrs.len());
-                let s = call!(set_debug_logging, d.c(*slot), *on, n, null_or(null, &mut ptrs));
+                let s = call!(f, set_debug_logging, d.c(*slot), *on, n, null_or(null, &mut ptrs));
                 d.check(*slot, "fmi3SetDebugLogging", s, &[]);
             }
             Op::EnterInit { slot, tolerance, start, stop } => {
                 let s = call!(
+                    f,
                     enter_initialization_mode,
                     d.c(*slot),
                     tolerance.is_some(),
@@ -371,14 +367,14 @@ impl Side for V3 {
             }
             Op::Initialize(slot) => {
                 let c = d.c(*slot);
-                let s = call!(enter_initialization_mode, c, false, 0.0, 0.0, false, 0.0);
+                let s = call!(f, enter_initialization_mode, c, false, 0.0, 0.0, false, 0.0);
                 began(d, *slot, s, 0.0);
                 d.check(*slot, "fmi3EnterInitializationMode", s, &[]);
-                let s = call!(exit_initialization_mode, c);
+                let s = call!(f, exit_initialization_mode, c);
                 d.check(*slot, "fmi3ExitInitializationMode", s, &[]);
                 if d.inst(*slot).is_some_and(|i| i.at.interface == Interface::ModelExchange) {
                     update_discrete_states(d, *slot, 0);
-                    let s = call!(enter_continuous_time_mode, c);
+                    let s = call!(f, enter_continuous_time_mode, c);
                     d.check(*slot, "fmi3EnterContinuousTimeMode", s, &[]);
                 }
             }
@@ -406,15 +402,15 @@ impl Side for V3 {
                 let n_values = if null { n } else { n + (*extra as usize % 3).min(1) };
                 let mut out = vec![0.0; v.len().max(n_values.min(9)) + 1];
                 let values = null_or(null || *null_values, &mut out);
-                let s = call!(get_float64, d.c(*slot), null_or(null || *null_vrs, &mut v), n, values, n_values);
+                let s = call!(f, get_float64, d.c(*slot), null_or(null || *null_vrs, &mut v), n, values, n_values);
                 let handed = if null || *null_values { &[][..] } else { &out[..n_values.min(out.len())] };
                 d.check(*slot, "fmi3GetFloat64", s, handed);
             }
             Op::SetFloat64 { slot, values, count, null_vrs, null_values } => {
-                let mut v: Vec<u32> = values.iter().map(|(r, _)| d.vr(*r)).collect();
-                let mut x: Vec<f64> = values.iter().map(|(_, x)| x.get()).collect();
+                let (mut v, mut x) = d.reals(values);
                 let (n, null) = count.of(v.len());
                 let s = call!(
+                    f,
                     set_float64,
                     d.c(*slot),
                     null_or(null || *null_vrs, &mut v),
@@ -431,16 +427,16 @@ impl Side for V3 {
                 let mut out = vec![0u64; v.len().max(1)];
                 let (c, vp, p) = (d.c(*slot), null_or(null, &mut v), null_or(null, &mut out));
                 let (what, s) = match ty % 10 {
-                    0 => ("fmi3GetInt8", call!(get_int8, c, vp, n, p.cast(), n)),
-                    1 => ("fmi3GetUInt8", call!(get_uint8, c, vp, n, p.cast(), n)),
-                    2 => ("fmi3GetInt16", call!(get_int16, c, vp, n, p.cast(), n)),
-                    3 => ("fmi3GetUInt16", call!(get_uint16, c, vp, n, p.cast(), n)),
-                    4 => ("fmi3GetInt32", call!(get_int32, c, vp, n, p.cast(), n)),
-                    5 => ("fmi3GetUInt32", call!(get_uint32, c, vp, n, p.cast(), n)),
-                    6 => ("fmi3GetInt64", call!(get_int64, c, vp, n, p.cast(), n)),
-                    7 => ("fmi3GetUInt64", call!(get_uint64, c, vp, n, p.cast(), n)),
-                    8 => ("fmi3GetBoolean", call!(get_boolean, c, vp, n, p.cast(), n)),
-                    _ => ("fmi3GetFloat32", call!(get_float32, c, vp, n, p.cast(), n)),
+                    0 => ("fmi3GetInt8", call!(f, get_int8, c, vp, n, p.cast(), n)),
+                    1 => ("fmi3GetUInt8", call!(f, get_uint8, c, vp, n, p.cast(), n)),
+                    2 => ("fmi3GetInt16", call!(f, get_int16, c, vp, n, p.cast(), n)),
+                    3 => ("fmi3GetUInt16", call!(f, get_uint16, c, vp, n, p.cast(), n)),
+                    4 => ("fmi3GetInt32", call!(f, get_int32, c, vp, n, p.cast(), n)),
+                    5 => ("fmi3GetUInt32", call!(f, get_uint32, c, vp, n, p.cast(), n)),
+                    6 => ("fmi3GetInt64", call!(f, get_int64, c, vp, n, p.cast(), n)),
+                    7 => ("fmi3GetUInt64", call!(f, get_uint64, c, vp, n, p.cast(), n)),
+                    8 => ("fmi3GetBoolean", call!(f, get_boolean, c, vp, n, p.cast(), n)),
+                    _ => ("fmi3GetFloat32", call!(f, get_float32, c, vp, n, p.cast(), n)),
                 };
                 d.check(*slot, what, s, &[]);
             }
@@ -452,7 +448,7 @@ impl Side for V3 {
                 macro_rules! set_as {
                     ($func:ident, $t:ty) => {{
                         let mut x: Vec<$t> = values.iter().map(|(_, x)| *x as $t).collect();
-                        call!($func, c, vp, n, null_or(null, &mut x), n)
+                        call!(f, $func, c, vp, n, null_or(null, &mut x), n)
                     }};
                 }
                 let (what, s) = match ty % 6 {
@@ -463,7 +459,7 @@ impl Side for V3 {
                     4 => ("fmi3SetUInt64", set_as!(set_uint64, u64)),
                     _ => {
                         let mut x: Vec<bool> = values.iter().map(|(_, x)| x % 2 == 0).collect();
-                        ("fmi3SetBoolean", call!(set_boolean, c, vp, n, null_or(null, &mut x), n))
+                        ("fmi3SetBoolean", call!(f, set_boolean, c, vp, n, null_or(null, &mut x), n))
                     }
                 };
                 d.check(*slot, what, s, &[]);
@@ -472,7 +468,7 @@ impl Side for V3 {
                 let mut v: Vec<u32> = vrs.iter().map(|r| d.vr(*r)).collect();
                 let (n, null) = count.of(v.len());
                 let mut out: Vec<fmi3String> = vec![ptr::null(); v.len()];
-                let s = call!(get_string, d.c(*slot), null_or(null, &mut v), n, null_or(null, &mut out), n);
+                let s = call!(f, get_string, d.c(*slot), null_or(null, &mut v), n, null_or(null, &mut out), n);
                 d.check(*slot, "fmi3GetString", s, &[]);
             }
             Op::SetString { slot, values, count } => d.set_strings(*slot, values, *count),
@@ -481,19 +477,19 @@ impl Side for V3 {
                 let (mut size, mut b, mut interval) = (0usize, ptr::null::<u8>(), 0.0);
                 let mut q: fmi3IntervalQualifier = 0;
                 let (what, s) = match which % 10 {
-                    0 => ("fmi3GetBinary", call!(get_binary, c, &r, 1, &mut size, &mut b, 1)),
-                    1 => ("fmi3SetBinary", call!(set_binary, c, &r, 1, &0usize, &ptr::null(), 1)),
-                    2 => ("fmi3GetClock", call!(get_clock, c, &r, 1, &mut false)),
-                    3 => ("fmi3SetClock", call!(set_clock, c, &r, 1, &true)),
-                    4 => ("fmi3GetIntervalDecimal", call!(get_interval_decimal, c, &r, 1, &mut interval, &mut q)),
-                    5 => ("fmi3SetShiftFraction", call!(set_shift_fraction, c, &r, 1, &1u64, &1u64)),
-                    6 => ("fmi3EnterConfigurationMode", call!(enter_configuration_mode, c)),
-                    7 => ("fmi3ExitConfigurationMode", call!(exit_configuration_mode, c)),
+                    0 => ("fmi3GetBinary", call!(f, get_binary, c, &r, 1, &mut size, &mut b, 1)),
+                    1 => ("fmi3SetBinary", call!(f, set_binary, c, &r, 1, &0usize, &ptr::null(), 1)),
+                    2 => ("fmi3GetClock", call!(f, get_clock, c, &r, 1, &mut false)),
+                    3 => ("fmi3SetClock", call!(f, set_clock, c, &r, 1, &true)),
+                    4 => ("fmi3GetIntervalDecimal", call!(f, get_interval_decimal, c, &r, 1, &mut interval, &mut q)),
+                    5 => ("fmi3SetShiftFraction", call!(f, set_shift_fraction, c, &r, 1, &1u64, &1u64)),
+                    6 => ("fmi3EnterConfigurationMode", call!(f, enter_configuration_mode, c)),
+                    7 => ("fmi3ExitConfigurationMode", call!(f, exit_configuration_mode, c)),
                     8 => (
                         "fmi3GetNumberOfVariableDependencies",
-                        call!(get_number_of_variable_dependencies, c, r, &mut size),
+                        call!(f, get_number_of_variable_dependencies, c, r, &mut size),
                     ),
-                    _ => ("fmi3ActivateModelPartition", call!(activate_model_partition, c, r, 0.0)),
+                    _ => ("fmi3ActivateModelPartition", call!(f, activate_model_partition, c, r, 0.0)),
                 };
                 assert_eq!(s, ERROR, "{what}: a function of a feature this FMU does not have");
                 d.check(*slot, what, s, &[]);
@@ -504,9 +500,9 @@ impl Side for V3 {
             Op::CompletedIntegratorStep { slot, null } => {
                 let (mut enter, mut stop) = (false, false);
                 let s = if *null {
-                    call!(completed_integrator_step, d.c(*slot), true, ptr::null_mut(), ptr::null_mut())
+                    call!(f, completed_integrator_step, d.c(*slot), true, ptr::null_mut(), ptr::null_mut())
                 } else {
-                    call!(completed_integrator_step, d.c(*slot), true, &mut enter, &mut stop)
+                    call!(f, completed_integrator_step, d.c(*slot), true, &mut enter, &mut stop)
                 };
                 d.check(*slot, "fmi3CompletedIntegratorStep", s, &[]);
             }
@@ -520,13 +516,13 @@ impl Side for V3 {
                 let (what, s, want) = if *indicators {
                     (
                         "fmi3GetNumberOfEventIndicators",
-                        call!(get_number_of_event_indicators, c, p),
+                        call!(f, get_number_of_event_indicators, c, p),
                         d.fmu.declared.event_indicators,
                     )
                 } else {
                     (
                         "fmi3GetNumberOfContinuousStates",
-                        call!(get_number_of_continuous_states, c, p),
+                        call!(f, get_number_of_continuous_states, c, p),
                         d.fmu.declared.states,
                     )
                 };
@@ -566,6 +562,7 @@ impl Side for V3 {
                 let (n, null) = count.of(v.len());
                 let mut out = vec![0.0; v.len()];
                 let s = call!(
+                    f,
                     get_output_derivatives,
                     d.c(*slot),
                     null_or(null, &mut v),
