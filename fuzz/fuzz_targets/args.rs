@@ -264,6 +264,86 @@ pub fn vector_arg(count: Count, expected: usize) -> (usize, bool, Vec<f64>) {
     (n, huge, vec![0.0; n.min(16).max(expected)])
 }
 
+// The arguments of the operations that both versions' drivers make, each carried by its
+// version's `Op` (as fields there, they were read from the fuzzer's bytes in the same order).
+
+#[derive(Arbitrary, Debug)]
+pub struct Logging {
+    pub slot: u8,
+    pub on: bool,
+    pub categories: Vec<u8>,
+    pub count: Count,
+}
+
+/// fmi2SetupExperiment's or fmi3EnterInitializationMode's times.
+#[derive(Arbitrary, Debug)]
+pub struct Start {
+    pub slot: u8,
+    pub tolerance: Option<F>,
+    pub start: F,
+    pub stop: Option<F>,
+}
+
+#[derive(Arbitrary, Debug)]
+pub struct Reals {
+    pub slot: u8,
+    pub values: Vec<(Vr, F)>,
+    pub count: Count,
+    pub null_vrs: bool,
+    pub null_values: bool,
+}
+
+#[derive(Arbitrary, Debug)]
+pub struct Gets {
+    pub slot: u8,
+    pub vrs: Vec<Vr>,
+    pub count: Count,
+}
+
+#[derive(Arbitrary, Debug)]
+pub struct Strings {
+    pub slot: u8,
+    pub values: Vec<(Vr, Option<Vec<u8>>)>,
+    pub count: Count,
+}
+
+/// A run of steps at the FMU's time, the input set before each.
+#[derive(Arbitrary, Debug)]
+pub struct Steps {
+    pub slot: u8,
+    pub steps: u8,
+    pub h: F,
+    pub input: F,
+}
+
+#[derive(Arbitrary, Debug)]
+pub struct SetTime {
+    pub slot: u8,
+    pub t: Time,
+}
+
+#[derive(Arbitrary, Debug)]
+pub struct SetStates {
+    pub slot: u8,
+    pub values: Vec<F>,
+    pub count: Count,
+}
+
+/// One of the model's vectors, `which` as `Table::vectors` orders them.
+#[derive(Arbitrary, Debug)]
+pub struct Vector {
+    pub slot: u8,
+    pub which: u8,
+    pub count: Count,
+    pub null: bool,
+}
+
+#[derive(Arbitrary, Debug)]
+pub struct StateCall {
+    pub slot: u8,
+    pub op: StateOp,
+}
+
 /// An FMU-state operation with its arbitrary arguments, the same in both versions.
 #[derive(Arbitrary, Debug)]
 pub enum StateOp {

@@ -22,8 +22,8 @@ use std::ffi::c_void;
 use std::ptr;
 
 use crate::args::{
-    null_or, states_arg, text_ptrs, texts, time_arg, vector_arg, Budget, Count, StateArg, StateCalls, StateNames,
-    StatePtr, States, Time, Vr, F,
+    null_or, states_arg, text_ptrs, texts, time_arg, vector_arg, Budget, Count, Reals, StateArg, StateCalls,
+    StateNames, StatePtr, States, Time, Vr, F,
 };
 use fmi_sys::fmi2::fmi2Byte;
 use fmi_sys::fmi3::fmi3Byte;
@@ -192,8 +192,8 @@ pub trait Side: Sized + 'static {
     fn op(d: &mut Driver<'_, Self>, op: &Self::Op);
     /// The checks of the version's logger after `what` on slot `i` returned `status`.
     fn check_log(slots: &mut [Option<Inst<Self>>; 3], i: usize, what: &str, status: Status);
-    /// Sets the Real `vr` to `x`, as a run of steps does before each step.
-    fn set_input(d: &mut Driver<'_, Self>, slot: u8, vr: u32, x: f64);
+    /// fmi2SetReal or fmi3SetFloat64 (with as many values as value references).
+    fn set_reals(d: &Driver<'_, Self>, slot: u8, vrs: *const u32, n: usize, values: *const f64) -> Status;
     /// fmiXDoStep from `t` by `h`; `nulls` chooses which output pointer is NULL, where the
     /// version has them.
     fn do_step(d: &mut Driver<'_, Self>, slot: u8, t: f64, h: f64, nulls: u8);
@@ -343,7 +343,8 @@ impl<'a, S: Side> Driver<'a, S> {
         };
         for _ in 0..(steps % 64) {
             if let Some(vr) = self.fmu.input {
-                S::set_input(self, slot, vr, input.get());
+                let s = S::set_reals(self, slot, &vr, 1, &input.get());
+                self.check(slot, &format!("{}Set{}", S::Functions::PREFIX, S::Functions::REAL), s, &[]);
             }
             self.step(slot, Time::Now, h, 0);
         }
@@ -373,6 +374,14 @@ impl<'a, S: Side> Driver<'a, S> {
         let s = unsafe { (get.expect(what))(self.c(slot), null_or(null || huge, &mut out), n) };
         let handed = if null || huge { &[][..] } else { &out[..n.min(out.len())] };
         self.check(slot, what, s, handed);
+    }
+
+    pub fn set_reals(&mut self, a: &Reals) {
+        let (mut v, mut x) = self.reals(&a.values);
+        let (n, null) = a.count.of(v.len());
+        let s =
+            S::set_reals(self, a.slot, null_or(null || a.null_vrs, &mut v), n, null_or(null || a.null_values, &mut x));
+        self.check(a.slot, &format!("{}Set{}", S::Functions::PREFIX, S::Functions::REAL), s, &[]);
     }
 
     pub fn set_strings(&mut self, slot: u8, values: &[(Vr, Option<Vec<u8>>)], count: Count) {

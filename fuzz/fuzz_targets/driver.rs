@@ -10,7 +10,10 @@
 use std::ffi::CString;
 use std::ptr;
 
-use crate::args::{name_choice, null_or, state_op, Count, StateOp, Time, Vr, F};
+use crate::args::{
+    name_choice, null_or, state_op, Count, Gets, Logging, Reals, SetStates, SetTime, Start, StateCall, Steps, Strings,
+    Time, Vector, Vr, F,
+};
 use crate::calls::{self, call, Inst, Side, Status};
 use fmi_sys::fmi2::*;
 use fmu_export::fmi2::functions::Functions;
@@ -34,18 +37,8 @@ pub enum Op {
         logging: bool,
     },
     Free(u8),
-    SetDebugLogging {
-        slot: u8,
-        on: bool,
-        categories: Vec<u8>,
-        count: Count,
-    },
-    Setup {
-        slot: u8,
-        tolerance: Option<F>,
-        start: F,
-        stop: Option<F>,
-    },
+    SetDebugLogging(Logging),
+    Setup(Start),
     EnterInit(u8),
     ExitInit(u8),
     Terminate(u8),
@@ -59,54 +52,27 @@ pub enum Op {
         null_vrs: bool,
         null_values: bool,
     },
-    SetReal {
-        slot: u8,
-        values: Vec<(Vr, F)>,
-        count: Count,
-        null_vrs: bool,
-        null_values: bool,
-    },
-    GetInteger {
-        slot: u8,
-        vrs: Vec<Vr>,
-        count: Count,
-    },
+    SetReal(Reals),
+    GetInteger(Gets),
     SetInteger {
         slot: u8,
         values: Vec<(Vr, i32)>,
         count: Count,
     },
-    GetBoolean {
-        slot: u8,
-        vrs: Vec<Vr>,
-        count: Count,
-    },
+    GetBoolean(Gets),
     SetBoolean {
         slot: u8,
         values: Vec<(Vr, i32)>,
         count: Count,
     },
-    GetString {
-        slot: u8,
-        vrs: Vec<Vr>,
-        count: Count,
-    },
-    SetString {
-        slot: u8,
-        values: Vec<(Vr, Option<Vec<u8>>)>,
-        count: Count,
-    },
+    GetString(Gets),
+    SetString(Strings),
     DoStep {
         slot: u8,
         current: Time,
         h: F,
     },
-    Run {
-        slot: u8,
-        steps: u8,
-        h: F,
-        delta: F,
-    },
+    Run(Steps),
     GetStatus {
         slot: u8,
         which: u8,
@@ -126,10 +92,7 @@ pub enum Op {
         knowns: Vec<(Vr, F)>,
         count: Count,
     },
-    State {
-        slot: u8,
-        op: StateOp,
-    },
+    State(StateCall),
     EnterEventMode(u8),
     NewDiscreteStates {
         slot: u8,
@@ -141,21 +104,9 @@ pub enum Op {
         prior: bool,
         null: bool,
     },
-    SetTime {
-        slot: u8,
-        t: Time,
-    },
-    SetStates {
-        slot: u8,
-        values: Vec<F>,
-        count: Count,
-    },
-    GetVector {
-        slot: u8,
-        which: u8,
-        count: Count,
-        null: bool,
-    },
+    SetTime(SetTime),
+    SetStates(SetStates),
+    GetVector(Vector),
 }
 
 /// What a 2.0 instance keeps of its logger.
@@ -195,10 +146,9 @@ impl Side for V2 {
         log.clear();
     }
 
-    fn set_input(d: &mut Driver<'_>, slot: u8, vr: u32, x: f64) {
-        // SAFETY: a live instance or NULL, one value reference and one value.
-        let s = unsafe { (d.fmu.f.set_real.expect("set_real"))(d.c(slot), &vr, 1, &x) };
-        d.check(slot, "fmi2SetReal", s, &[]);
+    fn set_reals(d: &Driver<'_>, slot: u8, vrs: *const u32, n: usize, values: *const f64) -> Status {
+        // SAFETY: a live instance or NULL, arrays of at least `n` or NULL.
+        unsafe { (d.fmu.f.set_real.expect("set_real"))(d.c(slot), vrs, n, values) }
     }
 
     fn do_step(d: &mut Driver<'_>, slot: u8, t: f64, h: f64, _nulls: u8) {
@@ -269,7 +219,7 @@ impl Side for V2 {
                 }
             }
             Op::Free(slot) => d.free(*slot),
-            Op::SetDebugLogging { slot, on, categories, count } => {
+            Op::SetDebugLogging(Logging { slot, on, categories, count }) => {
                 let names = [c"logEvents", c"logStatusWarning", c"logStatusError", c"logAll", c"nonsense", c"\xff\xfe"];
                 let mut ptrs: Vec<fmi2String> = categories
                     .iter()
@@ -279,7 +229,7 @@ impl Side for V2 {
                 let s = call!(f, set_debug_logging, d.c(*slot), *on as fmi2Boolean, n, null_or(null, &mut ptrs));
                 d.check(*slot, "fmi2SetDebugLogging", s, &[]);
             }
-            Op::Setup { slot, tolerance, start, stop } => {
+            Op::Setup(Start { slot, tolerance, start, stop }) => {
                 let s = call!(
                     f,
                     setup_experiment,
@@ -341,24 +291,12 @@ impl Side for V2 {
                 let handed = if null || *null_values { &[][..] } else { &out[..n.min(out.len())] };
                 d.check(*slot, "fmi2GetReal", s, handed);
             }
-            Op::SetReal { slot, values, count, null_vrs, null_values } => {
-                let (mut v, mut x) = d.reals(values);
-                let (n, null) = count.of(v.len());
-                let s = call!(
-                    f,
-                    set_real,
-                    d.c(*slot),
-                    null_or(null || *null_vrs, &mut v),
-                    n,
-                    null_or(null || *null_values, &mut x)
-                );
-                d.check(*slot, "fmi2SetReal", s, &[]);
-            }
-            Op::GetInteger { slot, vrs, count } | Op::GetBoolean { slot, vrs, count } => {
+            Op::SetReal(reals) => d.set_reals(reals),
+            Op::GetInteger(Gets { slot, vrs, count }) | Op::GetBoolean(Gets { slot, vrs, count }) => {
                 let mut v: Vec<u32> = vrs.iter().map(|r| d.vr(*r)).collect();
                 let (n, null) = count.of(v.len());
                 let mut out = vec![0 as fmi2Integer; v.len()];
-                let s = if matches!(op, Op::GetInteger { .. }) {
+                let s = if matches!(op, Op::GetInteger(_)) {
                     call!(f, get_integer, d.c(*slot), null_or(null, &mut v), n, null_or(null, &mut out))
                 } else {
                     call!(f, get_boolean, d.c(*slot), null_or(null, &mut v), n, null_or(null, &mut out))
@@ -376,16 +314,16 @@ impl Side for V2 {
                 };
                 d.check(*slot, "fmi2SetInteger/Boolean", s, &[]);
             }
-            Op::GetString { slot, vrs, count } => {
+            Op::GetString(Gets { slot, vrs, count }) => {
                 let mut v: Vec<u32> = vrs.iter().map(|r| d.vr(*r)).collect();
                 let (n, null) = count.of(v.len());
                 let mut out: Vec<fmi2String> = vec![ptr::null(); v.len()];
                 let s = call!(f, get_string, d.c(*slot), null_or(null, &mut v), n, null_or(null, &mut out));
                 d.check(*slot, "fmi2GetString", s, &[]);
             }
-            Op::SetString { slot, values, count } => d.set_strings(*slot, values, *count),
+            Op::SetString(Strings { slot, values, count }) => d.set_strings(*slot, values, *count),
             Op::DoStep { slot, current, h } => d.step(*slot, *current, h.get(), 0),
-            Op::Run { slot, steps, h, delta } => d.run_steps(*slot, *steps, *h, *delta),
+            Op::Run(Steps { slot, steps, h, input: delta }) => d.run_steps(*slot, *steps, *h, *delta),
             Op::GetStatus { slot, which, kind, null } => {
                 let c = d.c(*slot);
                 let (mut status, mut real, mut int, mut b, mut text) =
@@ -483,7 +421,7 @@ impl Side for V2 {
                 );
                 d.check(*slot, "fmi2GetDirectionalDerivative", s, &out);
             }
-            Op::State { slot, op } => state_op(d, *slot, op),
+            Op::State(StateCall { slot, op }) => state_op(d, *slot, op),
             Op::EnterEventMode(slot) => {
                 d.simple(*slot, "fmi2EnterEventMode", f.enter_event_mode);
             }
@@ -511,9 +449,9 @@ impl Side for V2 {
                 };
                 d.check(*slot, "fmi2CompletedIntegratorStep", s, &[]);
             }
-            Op::SetTime { slot, t } => d.set_time(*slot, *t),
-            Op::SetStates { slot, values, count } => d.set_states(*slot, values, *count),
-            Op::GetVector { slot, which, count, null } => d.get_vector(*slot, *which, *count, *null),
+            Op::SetTime(SetTime { slot, t }) => d.set_time(*slot, *t),
+            Op::SetStates(SetStates { slot, values, count }) => d.set_states(*slot, values, *count),
+            Op::GetVector(Vector { slot, which, count, null }) => d.get_vector(*slot, *which, *count, *null),
         }
     }
 }

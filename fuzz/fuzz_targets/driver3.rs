@@ -11,7 +11,10 @@
 
 use std::ptr;
 
-use crate::args::{name_choice, null_or, state_op, Count, StateOp, Time, Vr, F};
+use crate::args::{
+    name_choice, null_or, state_op, Count, Gets, Logging, Reals, SetStates, SetTime, Start, StateCall, Steps, Strings,
+    Time, Vector, Vr, F,
+};
 use crate::calls::{self, call, Inst, Side, Status};
 use fmi_sys::fmi3::*;
 use fmu_export::fmi3::functions::Functions3;
@@ -50,18 +53,8 @@ pub enum Op {
         logger: bool,
     },
     Free(u8),
-    SetDebugLogging {
-        slot: u8,
-        on: bool,
-        categories: Vec<u8>,
-        count: Count,
-    },
-    EnterInit {
-        slot: u8,
-        tolerance: Option<F>,
-        start: F,
-        stop: Option<F>,
-    },
+    SetDebugLogging(Logging),
+    EnterInit(Start),
     /// fmi3EnterInitializationMode at 0, fmi3ExitInitializationMode, and for Model
     /// Exchange fmi3UpdateDiscreteStates and fmi3EnterContinuousTimeMode: the quick way in.
     Initialize(u8),
@@ -78,13 +71,7 @@ pub enum Op {
         null_vrs: bool,
         null_values: bool,
     },
-    SetFloat64 {
-        slot: u8,
-        values: Vec<(Vr, F)>,
-        count: Count,
-        null_vrs: bool,
-        null_values: bool,
-    },
+    SetFloat64(Reals),
     /// fmi3Get of an integer type (Int8 to UInt64) or Boolean, by `ty`.
     GetInteger {
         slot: u8,
@@ -98,16 +85,8 @@ pub enum Op {
         values: Vec<(Vr, i64)>,
         count: Count,
     },
-    GetString {
-        slot: u8,
-        vrs: Vec<Vr>,
-        count: Count,
-    },
-    SetString {
-        slot: u8,
-        values: Vec<(Vr, Option<Vec<u8>>)>,
-        count: Count,
-    },
+    GetString(Gets),
+    SetString(Strings),
     /// The functions of features this FMU does not have: Float32, Binary, clocks, ...
     Refused {
         slot: u8,
@@ -120,12 +99,7 @@ pub enum Op {
         h: F,
         nulls: u8,
     },
-    Run {
-        slot: u8,
-        steps: u8,
-        h: F,
-        input: F,
-    },
+    Run(Steps),
     UpdateDiscreteStates {
         slot: u8,
         null: u8,
@@ -134,21 +108,9 @@ pub enum Op {
         slot: u8,
         null: bool,
     },
-    SetTime {
-        slot: u8,
-        t: Time,
-    },
-    SetStates {
-        slot: u8,
-        values: Vec<F>,
-        count: Count,
-    },
-    GetVector {
-        slot: u8,
-        which: u8,
-        count: Count,
-        null: bool,
-    },
+    SetTime(SetTime),
+    SetStates(SetStates),
+    GetVector(Vector),
     GetNumber {
         slot: u8,
         indicators: bool,
@@ -168,10 +130,7 @@ pub enum Op {
         values: Vec<(Vr, i32)>,
         count: Count,
     },
-    State {
-        slot: u8,
-        op: StateOp,
-    },
+    State(StateCall),
 }
 
 /// FMI 3.0, as the driver drives it.
@@ -208,10 +167,9 @@ impl Side for V3 {
         log.clear();
     }
 
-    fn set_input(d: &mut Driver<'_>, slot: u8, vr: u32, x: f64) {
-        // SAFETY: a live instance or NULL, one value reference and one value.
-        let s = unsafe { (d.fmu.f.set_float64.expect("set_float64"))(d.c(slot), &vr, 1, &x, 1) };
-        d.check(slot, "fmi3SetFloat64", s, &[]);
+    fn set_reals(d: &Driver<'_>, slot: u8, vrs: *const u32, n: usize, values: *const f64) -> Status {
+        // SAFETY: a live instance or NULL, arrays of at least `n` or NULL.
+        unsafe { (d.fmu.f.set_float64.expect("set_float64"))(d.c(slot), vrs, n, values, n) }
     }
 
     fn do_step(d: &mut Driver<'_>, slot: u8, t: f64, h: f64, nulls: u8) {
@@ -342,7 +300,7 @@ impl Side for V3 {
                 assert!(c.is_null(), "no Scheduled Execution interface");
             }
             Op::Free(slot) => d.free(*slot),
-            Op::SetDebugLogging { slot, on, categories, count } => {
+            Op::SetDebugLogging(Logging { slot, on, categories, count }) => {
                 let names =
                     [c"logEvents", c"logStatusWarning", c"logStatusError", c"logAll", c"nonsense%s", c"\xff\xfe"];
                 let mut ptrs: Vec<fmi3String> =
@@ -351,7 +309,7 @@ impl Side for V3 {
                 let s = call!(f, set_debug_logging, d.c(*slot), *on, n, null_or(null, &mut ptrs));
                 d.check(*slot, "fmi3SetDebugLogging", s, &[]);
             }
-            Op::EnterInit { slot, tolerance, start, stop } => {
+            Op::EnterInit(Start { slot, tolerance, start, stop }) => {
                 let s = call!(
                     f,
                     enter_initialization_mode,
@@ -406,20 +364,7 @@ impl Side for V3 {
                 let handed = if null || *null_values { &[][..] } else { &out[..n_values.min(out.len())] };
                 d.check(*slot, "fmi3GetFloat64", s, handed);
             }
-            Op::SetFloat64 { slot, values, count, null_vrs, null_values } => {
-                let (mut v, mut x) = d.reals(values);
-                let (n, null) = count.of(v.len());
-                let s = call!(
-                    f,
-                    set_float64,
-                    d.c(*slot),
-                    null_or(null || *null_vrs, &mut v),
-                    n,
-                    null_or(null || *null_values, &mut x),
-                    n
-                );
-                d.check(*slot, "fmi3SetFloat64", s, &[]);
-            }
+            Op::SetFloat64(reals) => d.set_reals(reals),
             Op::GetInteger { slot, ty, vrs, count } => {
                 let mut v: Vec<u32> = vrs.iter().map(|r| d.vr(*r)).collect();
                 let (n, null) = count.of(v.len());
@@ -464,14 +409,14 @@ impl Side for V3 {
                 };
                 d.check(*slot, what, s, &[]);
             }
-            Op::GetString { slot, vrs, count } => {
+            Op::GetString(Gets { slot, vrs, count }) => {
                 let mut v: Vec<u32> = vrs.iter().map(|r| d.vr(*r)).collect();
                 let (n, null) = count.of(v.len());
                 let mut out: Vec<fmi3String> = vec![ptr::null(); v.len()];
                 let s = call!(f, get_string, d.c(*slot), null_or(null, &mut v), n, null_or(null, &mut out), n);
                 d.check(*slot, "fmi3GetString", s, &[]);
             }
-            Op::SetString { slot, values, count } => d.set_strings(*slot, values, *count),
+            Op::SetString(Strings { slot, values, count }) => d.set_strings(*slot, values, *count),
             Op::Refused { slot, which, vr } => {
                 let (c, r) = (d.c(*slot), d.vr(*vr));
                 let (mut size, mut b, mut interval) = (0usize, ptr::null::<u8>(), 0.0);
@@ -495,7 +440,7 @@ impl Side for V3 {
                 d.check(*slot, what, s, &[]);
             }
             Op::DoStep { slot, current, h, nulls } => d.step(*slot, *current, h.get(), *nulls),
-            Op::Run { slot, steps, h, input } => d.run_steps(*slot, *steps, *h, *input),
+            Op::Run(Steps { slot, steps, h, input }) => d.run_steps(*slot, *steps, *h, *input),
             Op::UpdateDiscreteStates { slot, null } => update_discrete_states(d, *slot, *null),
             Op::CompletedIntegratorStep { slot, null } => {
                 let (mut enter, mut stop) = (false, false);
@@ -506,9 +451,9 @@ impl Side for V3 {
                 };
                 d.check(*slot, "fmi3CompletedIntegratorStep", s, &[]);
             }
-            Op::SetTime { slot, t } => d.set_time(*slot, *t),
-            Op::SetStates { slot, values, count } => d.set_states(*slot, values, *count),
-            Op::GetVector { slot, which, count, null } => d.get_vector(*slot, *which, *count, *null),
+            Op::SetTime(SetTime { slot, t }) => d.set_time(*slot, *t),
+            Op::SetStates(SetStates { slot, values, count }) => d.set_states(*slot, values, *count),
+            Op::GetVector(Vector { slot, which, count, null }) => d.get_vector(*slot, *which, *count, *null),
             Op::GetNumber { slot, indicators, null } => {
                 let mut n = usize::MAX;
                 let p = if *null { ptr::null_mut() } else { &mut n as *mut usize };
@@ -574,7 +519,7 @@ impl Side for V3 {
                 let handed = if null { &[][..] } else { &out[..n.min(out.len())] };
                 d.check(*slot, "fmi3GetOutputDerivatives", s, handed);
             }
-            Op::State { slot, op } => state_op(d, *slot, op),
+            Op::State(StateCall { slot, op }) => state_op(d, *slot, op),
         }
     }
 }
