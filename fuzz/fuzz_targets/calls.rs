@@ -180,6 +180,7 @@ pub trait Side: Sized + 'static {
     /// What an instance keeps besides what every instance keeps: its logger's record.
     type Own;
 
+    /// fmi2SetString or fmi3SetString (with as many values as value references).
     fn set_string(
         d: &Driver<'_, Self>,
         slot: u8,
