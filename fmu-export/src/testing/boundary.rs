@@ -3,19 +3,20 @@
 //! instances on many threads, and flat memory over many life cycles. An FMU crate runs them
 //! all with `fmu_export::boundary_tests!(MyModel);` in one of its test files.
 //!
-//! The oracle is written from FMI 2.0 sections 4.2.4 (Co-Simulation) and 3.2.3 (Model
-//! Exchange), not from `phase.rs`. It takes from the model only what the model declares, as a
-//! master would from modelDescription.xml: value references, causality, variability and the
-//! start values; which call is allowed when, and what a call must return, comes from the
-//! standard.
+//! The oracle (`testing::oracle`) is written from FMI 2.0 sections 4.2.4 (Co-Simulation) and
+//! 3.2.3 (Model Exchange), not from `phase.rs`. It takes from the model only what the model
+//! declares, as a master would from modelDescription.xml: value references, causality,
+//! variability and the start values; which call is allowed when, and what a call must return,
+//! comes from the standard.
 
 use std::ffi::{c_char, CStr, CString};
 use std::ptr;
 
 use fmi_sys::fmi2::*;
 
-use super::rules::{self, Call, State as St};
-use super::{callbacks, Log, LogLine};
+use super::oracle::Version::Fmi2;
+use super::oracle::{self, Call, State as St};
+use super::{callbacks, event_info, Declared, Log, LogLine};
 use crate::core::model::{FmuModel, Interface};
 use crate::core::table::{Carrier, Causality, Value, Variability};
 use crate::fmi2::functions::Functions;
@@ -39,12 +40,10 @@ pub struct Settable {
 pub struct Subject {
     pub name: &'static str,
     pub f: &'static Functions,
-    pub guid: CString,
+    pub declared: Declared,
     pub settable: Vec<Settable>,
     /// Real outputs: what a master reads after each step.
     pub outputs: Vec<u32>,
-    pub states: usize,
-    pub event_indicators: usize,
 }
 
 impl Subject {
@@ -54,7 +53,7 @@ impl Subject {
         Subject {
             name: M::MODEL_IDENTIFIER,
             f,
-            guid: CString::new(crate::fmi2::description::guid::<M>()).expect("a GUID has no NUL"),
+            declared: Declared::of::<M>(),
             settable: table
                 .variables
                 .iter()
@@ -73,8 +72,6 @@ impl Subject {
                 .filter(|v| v.causality == Causality::Output && v.ty.carrier() == Carrier::Real)
                 .map(|v| v.vr)
                 .collect(),
-            states: table.states.len(),
-            event_indicators: M::EVENT_INDICATORS,
         }
     }
 }
@@ -107,7 +104,7 @@ impl<'s> Fmu<'s> {
             (s.f.instantiate.expect("FUNCTIONS has instantiate"))(
                 name.as_ptr(),
                 kind,
-                s.guid.as_ptr(),
+                s.declared.token.as_ptr(),
                 location.as_ptr(),
                 &cb,
                 0,
@@ -264,34 +261,27 @@ pub fn life_cycle(s: &Subject) {
         s.name
     );
     assert!(f.errors().is_empty(), "{}: {:?}", s.name, f.errors());
-    if s.states == 0 {
+    if s.declared.states == 0 {
         assert!(Fmu::new(s, "me", fmi2Type_fmi2ModelExchange).is_none(), "{}: no states, so no Model Exchange", s.name);
         return;
     }
     let me = Fmu::new(s, "model-exchange", fmi2Type_fmi2ModelExchange).expect("Model Exchange is offered");
     me.initialize();
-    let mut info = fmi2EventInfo {
-        newDiscreteStatesNeeded: 0,
-        terminateSimulation: 0,
-        nominalsOfContinuousStatesChanged: 0,
-        valuesOfContinuousStatesChanged: 0,
-        nextEventTimeDefined: 0,
-        nextEventTime: 0.0,
-    };
+    let mut info = event_info();
     assert_eq!(call!(me, new_discrete_states, &mut info), OK);
     assert_eq!(call!(me, enter_continuous_time_mode), OK);
-    let (mut x, mut dx) = (vec![f64::NAN; s.states], vec![f64::NAN; s.states]);
-    assert_eq!(call!(me, get_continuous_states, x.as_mut_ptr(), s.states), OK);
-    assert_eq!(call!(me, get_derivatives, dx.as_mut_ptr(), s.states), OK, "{:?}", me.errors());
+    let (mut x, mut dx) = (vec![f64::NAN; s.declared.states], vec![f64::NAN; s.declared.states]);
+    assert_eq!(call!(me, get_continuous_states, x.as_mut_ptr(), s.declared.states), OK);
+    assert_eq!(call!(me, get_derivatives, dx.as_mut_ptr(), s.declared.states), OK, "{:?}", me.errors());
     assert!(x.iter().chain(&dx).all(|v| v.is_finite()), "{}: states {x:?}, derivatives {dx:?}", s.name);
-    let mut z = vec![f64::NAN; s.event_indicators];
-    assert_eq!(call!(me, get_event_indicators, z.as_mut_ptr(), s.event_indicators), OK);
+    let mut z = vec![f64::NAN; s.declared.event_indicators];
+    assert_eq!(call!(me, get_event_indicators, z.as_mut_ptr(), s.declared.event_indicators), OK);
     assert!(z.iter().all(|v| v.is_finite()));
     // One explicit Euler step, as the simplest importer would take it.
     let h = 1e-3;
     let next: Vec<f64> = x.iter().zip(&dx).map(|(x, d)| x + h * d).collect();
     assert_eq!(call!(me, set_time, h), OK);
-    assert_eq!(call!(me, set_continuous_states, next.as_ptr(), s.states), OK);
+    assert_eq!(call!(me, set_continuous_states, next.as_ptr(), s.declared.states), OK);
     let (mut enter, mut stop) = (-1 as fmi2Boolean, -1 as fmi2Boolean);
     assert_eq!(call!(me, completed_integrator_step, 1, &mut enter, &mut stop), OK);
     assert!(stop == 0 && (enter == 0 || enter == 1));
@@ -332,7 +322,7 @@ enum Op {
 }
 
 /// What the standard says a call returns in phase `st`, and the phase after it (the shared
-/// rules of `testing::rules`); a call that is not allowed returns fmi2Error and leaves the
+/// rules of `testing::oracle`); a call that is not allowed returns fmi2Error and leaves the
 /// instance in the error state.
 fn oracle(s: &Subject, op: Op, st: St) -> (fmi2Status, St) {
     let cs = Interface::CoSimulation;
@@ -351,18 +341,12 @@ fn oracle(s: &Subject, op: Op, st: St) -> (fmi2Status, St) {
         Op::NullArray => false,
         Op::SetStart(k) => {
             let v = &s.settable[k];
-            let kind = match (v.causality, v.variability) {
-                (Causality::Input, _) => Some(rules::Settable::Input),
-                (Causality::Parameter, Variability::Tunable) => Some(rules::Settable::TunableParameter),
-                (Causality::Parameter, _) => Some(rules::Settable::FixedParameter),
-                _ => None,
-            };
-            kind.is_some_and(|kind| rules::settable(cs, kind, st))
+            oracle::Settable::of(v.causality, v.variability).is_some_and(|kind| Fmi2.settable(cs, kind, st))
         }
-        _ => rules::allowed(cs, call, st),
+        _ => Fmi2.allowed(cs, call, st),
     };
     let status = if allowed { OK } else { ERROR };
-    (status, rules::after(cs, Some(call), Some(st), status).expect("a known state stays known"))
+    (status, Fmi2.after(cs, Some(call), Some(st), status).expect("a known state stays known"))
 }
 
 /// A small, seeded generator: the same seed gives the same cases on every machine.
