@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SteeringGenerator" guid="{43089ca8-71d1-fd3f-3cef-2304121ef849}" description="Steering signal generator: front wheel steer angle delta as a step, ramp, sine, linear sine sweep or sine with dwell (or a sum of them) from startTime, plus an offset; exact at every communication point" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SteeringGenerator" guid="{a2536bbd-7319-b7d1-bd7f-2f017415093d}" description="Steering signal generator: front wheel steer angle delta as a step, ramp, sine, linear sine sweep or sine with dwell (or a sum of them) from startTime, plus an offset; exact at every communication point" version="0.1.0" generationTool="fmu-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="SteeringGenerator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">

@@ -362,8 +362,7 @@ pub(crate) fn about<M: FmuModel>() -> About {
 }
 
 fn generation_tool() -> String {
-    // TRANSITIONAL: the old crate name, so that the move can be checked byte for byte.
-    format!("{} {}", "fmi2-export", env!("CARGO_PKG_VERSION"))
+    format!("{} {}", env!("CARGO_PKG_NAME"), env!("CARGO_PKG_VERSION"))
 }
 
 /// A document with the XML declaration, indented as every generated description is.
