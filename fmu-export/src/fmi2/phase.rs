@@ -12,9 +12,10 @@ use Phase::{
 /// The phases in which each function may be called: FMI 2.0 section 4.2.4 for Co-Simulation
 /// (Step, Failed), section 3.2.3 for Model Exchange (Event, Cont); an instance only ever
 /// reaches the phases of its own interface. fmi2Reset after fmi2Error is allowed since FMI
-/// 2.0.2; fmi2Terminate after fmi2Error is not. The last column marks the Model Exchange
-/// functions; the Co-Simulation ones need no mark, since a Model Exchange instance never
-/// reaches the phases they are allowed in.
+/// 2.0.2; fmi2Terminate after fmi2Error is not. The last column marks the functions of one
+/// interface only: both interfaces reach Instantiated, InitializationMode, Terminated and
+/// Error, so a Co-Simulation function allowed there (the status queries in Terminated) is
+/// refused on a Model Exchange instance by its mark, not by its phases.
 #[rustfmt::skip]
 const ALLOWED: [(Call, Rule); 30] = [
     (Call::SetDebugLogging, Rule::new("fmi2SetDebugLogging", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
@@ -32,11 +33,11 @@ const ALLOWED: [(Call, Rule); 30] = [
     (Call::SerializeFmuState, Rule::new("fmi2SerializeFMUstate", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
     (Call::DeserializeFmuState, Rule::new("fmi2DeSerializeFMUstate", phases(&[Inst, Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
     (Call::GetDirectionalDerivative, Rule::new("fmi2GetDirectionalDerivative", phases(&[Init, Step, Failed, Event, Cont, Term, Err_]), Only::Both)),
-    (Call::SetInputDerivatives, Rule::new("fmi2SetRealInputDerivatives", phases(&[Inst, Init, Step]), Only::Both)),
-    (Call::GetOutputDerivatives, Rule::new("fmi2GetRealOutputDerivatives", phases(&[Step, Failed, Term, Err_]), Only::Both)),
-    (Call::DoStep, Rule::new("fmi2DoStep", phases(&[Step]), Only::Both)),
-    (Call::CancelStep, Rule::new("fmi2CancelStep", 0, Only::Both)),
-    (Call::GetStatus, Rule::new("fmi2GetXXXStatus", phases(&[Step, Failed, Term]), Only::Both)),
+    (Call::SetInputDerivatives, Rule::new("fmi2SetRealInputDerivatives", phases(&[Inst, Init, Step]), Only::CoSimulation)),
+    (Call::GetOutputDerivatives, Rule::new("fmi2GetRealOutputDerivatives", phases(&[Step, Failed, Term, Err_]), Only::CoSimulation)),
+    (Call::DoStep, Rule::new("fmi2DoStep", phases(&[Step]), Only::CoSimulation)),
+    (Call::CancelStep, Rule::new("fmi2CancelStep", 0, Only::CoSimulation)),
+    (Call::GetStatus, Rule::new("fmi2GetXXXStatus", phases(&[Step, Failed, Term]), Only::CoSimulation)),
     (Call::EnterEventMode, Rule::new("fmi2EnterEventMode", phases(&[Event, Cont]), Only::ModelExchange)),
     (Call::UpdateDiscreteStates, Rule::new("fmi2NewDiscreteStates", phases(&[Event]), Only::ModelExchange)),
     (Call::EnterContinuousTimeMode, Rule::new("fmi2EnterContinuousTimeMode", phases(&[Event]), Only::ModelExchange)),
@@ -78,6 +79,7 @@ mod tests {
         // After a discarded step: no new step and no inputs until the master restores a
         // snapshot, resets or terminates.
         assert!(!Fmi2::allowed_in(Call::DoStep, Failed) && !Fmi2::allowed_in(Call::SetValues, Failed));
+        assert!(Fmi2::interface_mismatch(Call::GetStatus, crate::core::model::Interface::ModelExchange).is_some());
         assert!(
             Fmi2::allowed_in(Call::SetFmuState, Failed)
                 && Fmi2::allowed_in(Call::GetStatus, Failed)
