@@ -95,15 +95,8 @@ impl Allowed {
 }
 
 fn status_name(s: fmi2Status) -> &'static str {
-    match s {
-        0 => "fmi2OK",
-        1 => "fmi2Warning",
-        2 => "fmi2Discard",
-        3 => "fmi2Error",
-        4 => "fmi2Fatal",
-        5 => "fmi2Pending",
-        _ => "not an fmi2Status",
-    }
+    const NAMES: [&str; 6] = ["fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending"];
+    NAMES.get(s as usize).copied().unwrap_or("not an fmi2Status")
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -310,28 +310,65 @@ pub fn check_lengths(n_vr: usize, n_values: usize) -> FmuResult {
     }
 }
 
+/// The value array of a getter or setter as the C call gives it: the value references and
+/// the values (`P` is `*const T` for a setter, `*mut T` for a getter), with both lengths
+/// (FMI 2.0 gives one, so its front end passes it twice).
+#[derive(Debug, Clone, Copy)]
+pub struct Values<P> {
+    vr: *const u32,
+    n_vr: usize,
+    values: P,
+    n_values: usize,
+}
+
+impl<P> Values<P> {
+    pub fn new(vr: *const u32, n_vr: usize, values: P, n_values: usize) -> Self {
+        Values { vr, n_vr, values, n_values }
+    }
+
+    /// # Safety
+    /// `vr` holds `n_vr` elements that outlive `'a`.
+    unsafe fn references<'a, C: CSide>(&self) -> FmuResult<&'a [u32]> {
+        check_lengths(self.n_vr, self.n_values)?;
+        unsafe { slice(self.vr, self.n_vr, C::NAMES.value_references) }
+    }
+}
+
+impl<T> Values<*const T> {
+    /// The value references and the values to set, checked.
+    ///
+    /// # Safety
+    /// Both arrays hold the number of elements their lengths say, and outlive `'a`.
+    pub unsafe fn read<'a, C: CSide>(&self) -> FmuResult<(&'a [u32], &'a [T])> {
+        unsafe { Ok((self.references::<C>()?, slice(self.values, self.n_values, C::NAMES.values)?)) }
+    }
+}
+
+impl<T> Values<*mut T> {
+    /// The value references and the slots to fill, checked.
+    ///
+    /// # Safety
+    /// Both arrays hold the number of elements their lengths say, the slots are writable
+    /// and unaliased, and both outlive `'a`.
+    pub unsafe fn write<'a, C: CSide>(&self) -> FmuResult<(&'a [u32], &'a mut [T])> {
+        unsafe { Ok((self.references::<C>()?, slice_mut(self.values, self.n_values, C::NAMES.values)?)) }
+    }
+}
+
 /// The getters of every type but String: `unwrap` takes the C value out of a table value.
 ///
 /// # Safety
-/// As `call`; `vr` holds `n_vr` elements and `values` `n_values`.
+/// As `call`; the arrays of `values` hold what their lengths say.
 pub unsafe fn get<M: FmuModel, C: CSide, T>(
     c: *mut c_void,
     wire: impl Wire,
-    vr: *const u32,
-    n_vr: usize,
-    values: *mut T,
-    n_values: usize,
+    values: Values<*mut T>,
     unwrap: impl Fn(Value) -> Option<T>,
 ) -> Status {
     unsafe {
         call::<M, C>(c, Call::GetValues, |i| {
-            check_lengths(n_vr, n_values)?;
-            i.get(
-                wire,
-                slice(vr, n_vr, C::NAMES.value_references)?,
-                slice_mut(values, n_values, C::NAMES.values)?,
-                unwrap,
-            )
+            let (vr, out) = values.write::<C>()?;
+            i.get(wire, vr, out, unwrap)
         })
     }
 }
@@ -339,40 +376,29 @@ pub unsafe fn get<M: FmuModel, C: CSide, T>(
 /// The setters of every type: `wrap` makes the table value of a C value.
 ///
 /// # Safety
-/// As `call`; `vr` holds `n_vr` elements and `values` `n_values`.
+/// As `call`; the arrays of `values` hold what their lengths say.
 pub unsafe fn set<M: FmuModel, C: CSide, T: Copy>(
     c: *mut c_void,
     wire: impl Wire,
-    vr: *const u32,
-    n_vr: usize,
-    values: *const T,
-    n_values: usize,
+    values: Values<*const T>,
     wrap: impl Fn(T) -> FmuResult<Value>,
 ) -> Status {
     unsafe {
         call::<M, C>(c, Call::SetValues, |i| {
-            check_lengths(n_vr, n_values)?;
-            i.set(wire, slice(vr, n_vr, C::NAMES.value_references)?, slice(values, n_values, C::NAMES.values)?, wrap)
+            let (vr, given) = values.read::<C>()?;
+            i.set(wire, vr, given, wrap)
         })
     }
 }
 
 /// # Safety
-/// As `call`; the strings written to `values` stay valid until the next string getter on
+/// As `call`; the strings written to the values stay valid until the next string getter on
 /// this instance, or until it is freed.
-pub unsafe fn get_string<M: FmuModel, C: CSide>(
-    c: *mut c_void,
-    vr: *const u32,
-    n_vr: usize,
-    values: *mut *const c_char,
-    n_values: usize,
-) -> Status {
+pub unsafe fn get_string<M: FmuModel, C: CSide>(c: *mut c_void, values: Values<*mut *const c_char>) -> Status {
     unsafe {
         call::<M, C>(c, Call::GetValues, |i| {
-            check_lengths(n_vr, n_values)?;
-            let (vr, values) =
-                (slice(vr, n_vr, C::NAMES.value_references)?, slice_mut(values, n_values, C::NAMES.values)?);
-            for (slot, s) in values.iter_mut().zip(i.get_strings(vr)?) {
+            let (vr, out) = values.write::<C>()?;
+            for (slot, s) in out.iter_mut().zip(i.get_strings(vr)?) {
                 *slot = s.as_ptr();
             }
             Ok(())
@@ -385,16 +411,9 @@ pub unsafe fn get_string<M: FmuModel, C: CSide>(
 pub unsafe fn set_string<M: FmuModel, C: CSide>(
     c: *mut c_void,
     wire: impl Wire,
-    vr: *const u32,
-    n_vr: usize,
-    values: *const *const c_char,
-    n_values: usize,
+    values: Values<*const *const c_char>,
 ) -> Status {
-    unsafe {
-        set::<M, C, *const c_char>(c, wire, vr, n_vr, values, n_values, |p| {
-            Ok(Value::String(text(p, "the string")?.to_owned()))
-        })
-    }
+    unsafe { set::<M, C, *const c_char>(c, wire, values, |p| Ok(Value::String(text(p, "the string")?.to_owned()))) }
 }
 
 /// Stores `s` in `*slot`: a new snapshot of the instance when `*slot` is NULL, else over the

@@ -162,10 +162,15 @@ macro_rules! export_fmu {
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe {
-                    $crate::ffi::get::<M, V, fmi2Real>(c, $crate::Carrier::Real, vr, nvr, value, nvr, |v| match v {
-                        $crate::Value::Real(x) => Some(x),
-                        _ => None,
-                    })
+                    $crate::ffi::get::<M, V, fmi2Real>(
+                        c,
+                        $crate::Carrier::Real,
+                        $crate::ffi::Values::new(vr, nvr, value, nvr),
+                        |v| match v {
+                            $crate::Value::Real(x) => Some(x),
+                            _ => None,
+                        },
+                    )
                 }
             }
 
@@ -180,11 +185,15 @@ macro_rules! export_fmu {
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe {
-                    $crate::ffi::get::<M, V, fmi2Integer>(c, $crate::Carrier::Integer, vr, nvr, value, nvr, |v| match v
-                    {
-                        $crate::Value::Integer(i) => Some(i),
-                        _ => None,
-                    })
+                    $crate::ffi::get::<M, V, fmi2Integer>(
+                        c,
+                        $crate::Carrier::Integer,
+                        $crate::ffi::Values::new(vr, nvr, value, nvr),
+                        |v| match v {
+                            $crate::Value::Integer(i) => Some(i),
+                            _ => None,
+                        },
+                    )
                 }
             }
 
@@ -199,11 +208,15 @@ macro_rules! export_fmu {
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe {
-                    $crate::ffi::get::<M, V, fmi2Boolean>(c, $crate::Carrier::Boolean, vr, nvr, value, nvr, |v| match v
-                    {
-                        $crate::Value::Boolean(b) => Some(b.into()),
-                        _ => None,
-                    })
+                    $crate::ffi::get::<M, V, fmi2Boolean>(
+                        c,
+                        $crate::Carrier::Boolean,
+                        $crate::ffi::Values::new(vr, nvr, value, nvr),
+                        |v| match v {
+                            $crate::Value::Boolean(b) => Some(b.into()),
+                            _ => None,
+                        },
+                    )
                 }
             }
 
@@ -217,7 +230,7 @@ macro_rules! export_fmu {
                 value: *mut fmi2String,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::get_string::<M, V>(c, vr, nvr, value, nvr) }
+                unsafe { $crate::ffi::get_string::<M, V>(c, $crate::ffi::Values::new(vr, nvr, value, nvr)) }
             }
 
             /// # Safety
@@ -231,9 +244,12 @@ macro_rules! export_fmu {
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe {
-                    $crate::ffi::set::<M, V, fmi2Real>(c, $crate::Carrier::Real, vr, nvr, value, nvr, |x| {
-                        Ok($crate::Value::Real(x))
-                    })
+                    $crate::ffi::set::<M, V, fmi2Real>(
+                        c,
+                        $crate::Carrier::Real,
+                        $crate::ffi::Values::new(vr, nvr, value, nvr),
+                        |x| Ok($crate::Value::Real(x)),
+                    )
                 }
             }
 
@@ -248,9 +264,12 @@ macro_rules! export_fmu {
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe {
-                    $crate::ffi::set::<M, V, fmi2Integer>(c, $crate::Carrier::Integer, vr, nvr, value, nvr, |i| {
-                        Ok($crate::Value::Integer(i))
-                    })
+                    $crate::ffi::set::<M, V, fmi2Integer>(
+                        c,
+                        $crate::Carrier::Integer,
+                        $crate::ffi::Values::new(vr, nvr, value, nvr),
+                        |i| Ok($crate::Value::Integer(i)),
+                    )
                 }
             }
 
@@ -265,9 +284,12 @@ macro_rules! export_fmu {
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
                 unsafe {
-                    $crate::ffi::set::<M, V, fmi2Boolean>(c, $crate::Carrier::Boolean, vr, nvr, value, nvr, |b| {
-                        Ok($crate::Value::Boolean(b != 0))
-                    })
+                    $crate::ffi::set::<M, V, fmi2Boolean>(
+                        c,
+                        $crate::Carrier::Boolean,
+                        $crate::ffi::Values::new(vr, nvr, value, nvr),
+                        |b| Ok($crate::Value::Boolean(b != 0)),
+                    )
                 }
             }
 
@@ -281,7 +303,13 @@ macro_rules! export_fmu {
                 value: *const fmi2String,
             ) -> fmi2Status {
                 // SAFETY: the same contract, passed on unchanged.
-                unsafe { $crate::ffi::set_string::<M, V>(c, $crate::Carrier::String, vr, nvr, value, nvr) }
+                unsafe {
+                    $crate::ffi::set_string::<M, V>(
+                        c,
+                        $crate::Carrier::String,
+                        $crate::ffi::Values::new(vr, nvr, value, nvr),
+                    )
+                }
             }
 
             /// # Safety

@@ -48,25 +48,25 @@ macro_rules! export_fmu3 {
                 fmi3Reset(instance: fmi3Instance) -> fmi3Status
                     => $crate::ffi::simple::<M, V>(instance, $crate::core::phase::Call::Reset);
                 fmi3GetFloat64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Float64, nValues: usize) -> fmi3Status
-                    => $crate::fmi3::guard::get::<M, fmi3Float64>(instance, $crate::fmi3::guard::Wire3::Float64, valueReferences, nValueReferences, values, nValues, |v| match v { $crate::Value::Real(x) => Some(x), _ => None });
+                    => $crate::fmi3::guard::get::<M, fmi3Float64>(instance, $crate::fmi3::guard::Wire3::Float64, $crate::ffi::Values::new(valueReferences, nValueReferences, values, nValues), |v| match v { $crate::Value::Real(x) => Some(x), _ => None });
                 fmi3GetInt32(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Int32, nValues: usize) -> fmi3Status
-                    => $crate::fmi3::guard::get::<M, fmi3Int32>(instance, $crate::fmi3::guard::Wire3::Int32, valueReferences, nValueReferences, values, nValues, |v| match v { $crate::Value::Integer(i) => Some(i), _ => None });
+                    => $crate::fmi3::guard::get::<M, fmi3Int32>(instance, $crate::fmi3::guard::Wire3::Int32, $crate::ffi::Values::new(valueReferences, nValueReferences, values, nValues), |v| match v { $crate::Value::Integer(i) => Some(i), _ => None });
                 fmi3GetInt64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Int64, nValues: usize) -> fmi3Status
-                    => $crate::fmi3::guard::get::<M, fmi3Int64>(instance, $crate::fmi3::guard::Wire3::Int64, valueReferences, nValueReferences, values, nValues, |v| match v { $crate::Value::Integer(i) => Some(i as fmi3Int64), _ => None });
+                    => $crate::fmi3::guard::get::<M, fmi3Int64>(instance, $crate::fmi3::guard::Wire3::Int64, $crate::ffi::Values::new(valueReferences, nValueReferences, values, nValues), |v| match v { $crate::Value::Integer(i) => Some(i as fmi3Int64), _ => None });
                 fmi3GetBoolean(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3Boolean, nValues: usize) -> fmi3Status
-                    => $crate::fmi3::guard::get::<M, fmi3Boolean>(instance, $crate::fmi3::guard::Wire3::Boolean, valueReferences, nValueReferences, values, nValues, |v| match v { $crate::Value::Boolean(b) => Some(b), _ => None });
+                    => $crate::fmi3::guard::get::<M, fmi3Boolean>(instance, $crate::fmi3::guard::Wire3::Boolean, $crate::ffi::Values::new(valueReferences, nValueReferences, values, nValues), |v| match v { $crate::Value::Boolean(b) => Some(b), _ => None });
                 fmi3GetString(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *mut fmi3String, nValues: usize) -> fmi3Status
-                    => $crate::ffi::get_string::<M, V>(instance, valueReferences, nValueReferences, values, nValues);
+                    => $crate::ffi::get_string::<M, V>(instance, $crate::ffi::Values::new(valueReferences, nValueReferences, values, nValues));
                 fmi3SetFloat64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Float64, nValues: usize) -> fmi3Status
-                    => $crate::ffi::set::<M, V, fmi3Float64>(instance, $crate::fmi3::guard::Wire3::Float64, valueReferences, nValueReferences, values, nValues, |x| Ok($crate::Value::Real(x)));
+                    => $crate::ffi::set::<M, V, fmi3Float64>(instance, $crate::fmi3::guard::Wire3::Float64, $crate::ffi::Values::new(valueReferences, nValueReferences, values, nValues), |x| Ok($crate::Value::Real(x)));
                 fmi3SetInt32(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Int32, nValues: usize) -> fmi3Status
-                    => $crate::ffi::set::<M, V, fmi3Int32>(instance, $crate::fmi3::guard::Wire3::Int32, valueReferences, nValueReferences, values, nValues, |i| Ok($crate::Value::Integer(i)));
+                    => $crate::ffi::set::<M, V, fmi3Int32>(instance, $crate::fmi3::guard::Wire3::Int32, $crate::ffi::Values::new(valueReferences, nValueReferences, values, nValues), |i| Ok($crate::Value::Integer(i)));
                 fmi3SetInt64(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Int64, nValues: usize) -> fmi3Status
-                    => $crate::ffi::set::<M, V, fmi3Int64>(instance, $crate::fmi3::guard::Wire3::Int64, valueReferences, nValueReferences, values, nValues, $crate::fmi3::guard::enumeration_value);
+                    => $crate::ffi::set::<M, V, fmi3Int64>(instance, $crate::fmi3::guard::Wire3::Int64, $crate::ffi::Values::new(valueReferences, nValueReferences, values, nValues), $crate::fmi3::guard::enumeration_value);
                 fmi3SetBoolean(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3Boolean, nValues: usize) -> fmi3Status
-                    => $crate::ffi::set::<M, V, u8>(instance, $crate::fmi3::guard::Wire3::Boolean, valueReferences, nValueReferences, values as *const u8, nValues, |b| Ok($crate::Value::Boolean(b != 0)));
+                    => $crate::ffi::set::<M, V, u8>(instance, $crate::fmi3::guard::Wire3::Boolean, $crate::ffi::Values::new(valueReferences, nValueReferences, values as *const u8, nValues), |b| Ok($crate::Value::Boolean(b != 0)));
                 fmi3SetString(instance: fmi3Instance, valueReferences: *const fmi3ValueReference, nValueReferences: usize, values: *const fmi3String, nValues: usize) -> fmi3Status
-                    => $crate::ffi::set_string::<M, V>(instance, $crate::fmi3::guard::Wire3::String, valueReferences, nValueReferences, values, nValues);
+                    => $crate::ffi::set_string::<M, V>(instance, $crate::fmi3::guard::Wire3::String, $crate::ffi::Values::new(valueReferences, nValueReferences, values, nValues));
                 fmi3GetFMUState(instance: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status
                     => $crate::ffi::get_fmu_state::<M, V>(instance, FMUState);
                 fmi3SetFMUState(instance: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status

@@ -17,7 +17,9 @@ use crate::core::logger::Category;
 use crate::core::model::{output_derivative_order, FmuModel, Interface};
 use crate::core::phase::{Call, Phase};
 use crate::core::table::{Type, Value, Wire};
-use crate::ffi::{c_text, check_lengths, out, slice, slice_mut, text, ArgumentNames, CInstance, CSide, Request};
+use crate::ffi::{
+    c_text, check_lengths, out, slice, slice_mut, text, ArgumentNames, CInstance, CSide, Request, Values,
+};
 use crate::fmi3::phase::Fmi3;
 
 /// The importer's logger, its intermediate-update callback (Co-Simulation, if it gave one)
@@ -267,25 +269,20 @@ pub unsafe fn enter_initialization_mode<M: FmuModel>(
 /// The getters of Float64, Int32, Int64 and Boolean.
 ///
 /// # Safety
-/// As `ffi::call`; `vr` holds `n_vr` elements and `values` `n_values`.
+/// As `ffi::call`; the arrays of `values` hold what their lengths say.
 pub unsafe fn get<M: FmuModel, T>(
     c: fmi3Instance,
     wire: Wire3,
-    vr: *const fmi3ValueReference,
-    n_vr: usize,
-    values: *mut T,
-    n_values: usize,
+    values: Values<*mut T>,
     unwrap: impl Fn(Value) -> Option<T>,
 ) -> fmi3Status {
     unsafe {
         call::<M>(c, Call::GetValues, |i| {
-            check_lengths(n_vr, n_values)?;
-            let (vr, values) =
-                (slice(vr, n_vr, Fmi3::NAMES.value_references)?, slice_mut(values, n_values, Fmi3::NAMES.values)?);
+            let (vr, out) = values.write::<Fmi3>()?;
             if wire == Wire3::Float64 && vr.iter().any(|&r| is_beyond_table::<M>(r)) {
-                get_with_time_and_indicators(i, vr, values, unwrap)
+                get_with_time_and_indicators(i, vr, out, unwrap)
             } else {
-                i.get(wire, vr, values, unwrap)
+                i.get(wire, vr, out, unwrap)
             }
         })
     }
