@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="OscillatablePackChassis" guid="{2c435736-7f53-06ce-cf35-a7bcd87bc450}" description="Single-track chassis of an electric vehicle whose battery pack swings in yaw on a vertical bearing held by two spring-dampers (Tian, Hu, Gao, Ding, Chen): the paper's linear model, or (dynamics = nonlinear) Magic Formula tyres with friction, load transfer, tyre lag and the pack's end stop; packLocked gives the conventional chassis" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="2">
+<fmiModelDescription fmiVersion="2.0" modelName="OscillatablePackChassis" guid="{80580358-e8e7-24c2-72eb-267f13b2aeb4}" description="Single-track chassis of an electric vehicle whose battery pack swings in yaw on a vertical bearing held by two spring-dampers (Tian, Hu, Gao, Ding, Chen): the paper's linear model, or (dynamics = nonlinear) Magic Formula tyres with friction, load transfer, tyre lag and the pack's end stop; packLocked gives the conventional chassis" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="2">
   <ModelExchange modelIdentifier="OscillatablePackChassis" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="OscillatablePackChassis" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -70,6 +70,12 @@
     </Unit>
     <Unit name="m/s3">
       <BaseUnit m="1" s="-3"/>
+    </Unit>
+    <Unit name="W">
+      <BaseUnit kg="1" m="2" s="-3"/>
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
@@ -324,13 +330,31 @@
     <ScalarVariable name="der(yaw)" valueReference="59" description="Time derivative of yaw, equal to yawRate" causality="local" variability="continuous" initial="calculated">
       <Real unit="rad/s" displayUnit="deg/s" derivative="19"/>
     </ScalarVariable>
+    <ScalarVariable name="packTorque" valueReference="4" description="Actuator torque between body and pack, on the pack about +z (turning it to the left relative to the body), the reaction on the body; clipped to packTorqueMax, ignored when the pack is locked" causality="input" variability="continuous">
+      <Real unit="N.m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="packTorqueMax" valueReference="136" description="Largest torque the pack's actuator applies; a larger packTorque is clipped to it and raises packTorqueLimited (500 N.m: 2.5 times the spring moment at the 8 deg stroke, above the peaks of issue 23's control studies)" causality="parameter" variability="tunable" initial="exact">
+      <Real unit="N.m" min="0.0" start="500.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="packTorqueLimited" valueReference="32" description="True while |packTorque| &gt; packTorqueMax at the communication point: the actuator applies packTorqueMax with packTorque's sign" causality="output" variability="discrete" initial="calculated">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="packActuatorPower" valueReference="33" description="Mechanical power of the actuator, applied torque times packRate: positive while it drives the pack, negative while the pack drives it (electrical losses left out)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="W"/>
+    </ScalarVariable>
+    <ScalarVariable name="packEnergyDrawn" valueReference="34" description="Energy the actuator has put into the pack since the start, the integral of max(packActuatorPower, 0), summed over communication steps (Model Exchange: completed integrator steps)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="J"/>
+    </ScalarVariable>
+    <ScalarVariable name="packEnergyReturned" valueReference="35" description="Energy the pack has given back to the actuator since the start, the integral of max(-packActuatorPower, 0), summed as packEnergyDrawn" causality="output" variability="continuous" initial="calculated">
+      <Real unit="J"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
       <Unknown index="4" dependencies="4"/>
       <Unknown index="5" dependencies="5"/>
       <Unknown index="6" dependencies="2 8"/>
-      <Unknown index="7" dependencies="1 2 3 4 5 8 9 24 25 26"/>
+      <Unknown index="7" dependencies="1 2 3 4 5 8 9 24 25 26 79"/>
       <Unknown index="8" dependencies="8"/>
       <Unknown index="9" dependencies="9"/>
       <Unknown index="10" dependencies="5 9"/>
@@ -339,7 +363,7 @@
       <Unknown index="13" dependencies="1 2 3 4 8 24 25 26"/>
       <Unknown index="14" dependencies="2 3 4 8 24 25 26"/>
       <Unknown index="15" dependencies="5"/>
-      <Unknown index="16" dependencies="1 2 3 4 5 8 9 24 25 26"/>
+      <Unknown index="16" dependencies="1 2 3 4 5 8 9 24 25 26 79"/>
       <Unknown index="17" dependencies="17"/>
       <Unknown index="18" dependencies="18"/>
       <Unknown index="19" dependencies="19"/>
@@ -347,11 +371,15 @@
       <Unknown index="21" dependencies="26"/>
       <Unknown index="22" dependencies="26"/>
       <Unknown index="23" dependencies="26"/>
+      <Unknown index="81" dependencies="79"/>
+      <Unknown index="82" dependencies="9 79"/>
+      <Unknown index="83" dependencies=""/>
+      <Unknown index="84" dependencies=""/>
     </Outputs>
     <Derivatives>
-      <Unknown index="69" dependencies="1 2 3 4 5 8 9 24 25 26"/>
-      <Unknown index="70" dependencies="1 2 3 4 5 8 9 24 25 26"/>
-      <Unknown index="71" dependencies="1 2 3 4 5 8 9 24 25 26"/>
+      <Unknown index="69" dependencies="1 2 3 4 5 8 9 24 25 26 79"/>
+      <Unknown index="70" dependencies="1 2 3 4 5 8 9 24 25 26 79"/>
+      <Unknown index="71" dependencies="1 2 3 4 5 8 9 24 25 26 79"/>
       <Unknown index="72" dependencies="9"/>
       <Unknown index="73" dependencies="1 2 4 8 24"/>
       <Unknown index="74" dependencies="2 4 8 25"/>
@@ -364,7 +392,7 @@
       <Unknown index="4" dependencies=""/>
       <Unknown index="5" dependencies=""/>
       <Unknown index="6" dependencies="2 42"/>
-      <Unknown index="7" dependencies="1 2 3 27 28 29 30 31 32 33 34 35 36 38 39 40 41 42 44 48 49 50 51 52 53 54 55 56 60 61 62"/>
+      <Unknown index="7" dependencies="1 2 3 27 28 29 30 31 32 33 34 35 36 38 39 40 41 42 44 48 49 50 51 52 53 54 55 56 60 61 62 79 80"/>
       <Unknown index="8" dependencies=""/>
       <Unknown index="9" dependencies=""/>
       <Unknown index="10" dependencies="35 36 41"/>
@@ -373,7 +401,7 @@
       <Unknown index="13" dependencies="1 2 3 27 31 32 33 40 42 44 48 49 50 51 52 53 54 55 56 60 61 62"/>
       <Unknown index="14" dependencies="2 3 27 31 32 33 34 40 42 44 48 49 50 51 52 53 54 55 56 60 61 62"/>
       <Unknown index="15" dependencies="40 41"/>
-      <Unknown index="16" dependencies="1 2 3 27 28 29 30 31 32 33 34 35 36 38 39 40 41 42 43 44 48 49 50 51 52 53 54 55 56 60 61 62"/>
+      <Unknown index="16" dependencies="1 2 3 27 28 29 30 31 32 33 34 35 36 38 39 40 41 42 43 44 48 49 50 51 52 53 54 55 56 60 61 62 79 80"/>
       <Unknown index="17" dependencies=""/>
       <Unknown index="18" dependencies=""/>
       <Unknown index="19" dependencies=""/>
@@ -390,9 +418,9 @@
       <Unknown index="66" dependencies="30 35 36"/>
       <Unknown index="67" dependencies="30 35"/>
       <Unknown index="68" dependencies="27 31 32 33 34"/>
-      <Unknown index="69" dependencies="1 2 3 27 28 29 30 31 32 33 34 35 36 38 39 40 41 42 44 48 49 50 51 52 53 54 55 56 60 61 62"/>
-      <Unknown index="70" dependencies="1 2 3 27 28 29 30 31 32 33 34 35 36 38 39 40 41 42 44 48 49 50 51 52 53 54 55 56 60 61 62"/>
-      <Unknown index="71" dependencies="1 2 3 27 28 29 30 31 32 33 34 35 36 38 39 40 41 42 44 48 49 50 51 52 53 54 55 56 60 61 62"/>
+      <Unknown index="69" dependencies="1 2 3 27 28 29 30 31 32 33 34 35 36 38 39 40 41 42 44 48 49 50 51 52 53 54 55 56 60 61 62 79 80"/>
+      <Unknown index="70" dependencies="1 2 3 27 28 29 30 31 32 33 34 35 36 38 39 40 41 42 44 48 49 50 51 52 53 54 55 56 60 61 62 79 80"/>
+      <Unknown index="71" dependencies="1 2 3 27 28 29 30 31 32 33 34 35 36 38 39 40 41 42 44 48 49 50 51 52 53 54 55 56 60 61 62 79 80"/>
       <Unknown index="72" dependencies=""/>
       <Unknown index="73" dependencies="1 2 31 42 44 57"/>
       <Unknown index="74" dependencies="2 32 42 44 58"/>
@@ -400,6 +428,10 @@
       <Unknown index="76" dependencies="2"/>
       <Unknown index="77" dependencies="2"/>
       <Unknown index="78" dependencies=""/>
+      <Unknown index="81" dependencies="41 79 80"/>
+      <Unknown index="82" dependencies="41 79 80"/>
+      <Unknown index="83" dependencies=""/>
+      <Unknown index="84" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -116,6 +116,57 @@ pub struct ChassisFmu {
     last_direction: Option<Box<Direction>>,
     stroke: Excursion,
     linear_range: Excursion,
+    /// The actuator torque the master asks for, before the limit [N m]; what both models
+    /// apply is `Params::applied_pack_torque` of it.
+    pack_torque: f64,
+    torque_limit: Excursion,
+    /// The warning that a torque on a locked pack does nothing has been given.
+    locked_torque_warned: bool,
+    /// [drawn, returned]: the integrals of max(P, 0) and max(-P, 0) of the actuator power P
+    /// [J], summed over communication steps, in Model Exchange over completed integrator steps.
+    energy: [f64; 2],
+    /// Model Exchange: the actuator at the last completed integrator step (or the start), from
+    /// where the next one's energies are summed.
+    energy_point: Option<ActuatorPoint>,
+    /// fmi2SetupExperiment's start time, where Model Exchange's first energy interval begins.
+    start_time: f64,
+}
+
+/// The actuator at one instant: time, pack angle, pack rate and applied torque.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ActuatorPoint {
+    t: f64,
+    psi_b: f64,
+    r_b: f64,
+    tau: f64,
+}
+
+/// The energies [drawn, returned] of an interval over which the applied torque went from
+/// `a.tau` to `b.tau` and the pack from (a.psi_b, a.r_b) to (b.psi_b, b.r_b).
+///
+/// The net work is tau (psi_b,1 - psi_b,0) with the torque held (co-simulation): exact, since
+/// psi_b is the integral of r_b and the step's end state is exact in the linear mode, to
+/// tolerance in the nonlinear one; with a torque that changed (Model Exchange) the mean torque
+/// stands in. While the power tau r_b keeps its sign at both ends the work is all drawn or all
+/// returned. When the sign changes, the power is taken as linear over the interval: its
+/// triangle after the crossing is one part and the net work's remainder the other, so drawn
+/// minus returned stays the net work and only the split errs, by O(h^2) per crossing (two per
+/// pack oscillation).
+fn step_energies(a: ActuatorPoint, b: ActuatorPoint) -> [f64; 2] {
+    let h = b.t - a.t;
+    let work = 0.5 * (a.tau + b.tau) * (b.psi_b - a.psi_b);
+    let (p0, p1) = (a.tau * a.r_b, b.tau * b.r_b);
+    if !((p0 > 0.0 && p1 < 0.0) || (p0 < 0.0 && p1 > 0.0)) {
+        return [work.max(0.0), (-work).max(0.0)];
+    }
+    let after = 0.5 * p1 * (h - h * p0 / (p0 - p1));
+    if after < 0.0 {
+        let drawn = (work - after).max(0.0);
+        [drawn, drawn - work]
+    } else {
+        let returned = (after - work).max(0.0);
+        [returned + work, returned]
+    }
 }
 
 /// Relative tolerance of the embedded integrator when fmi2SetupExperiment defines none: the
@@ -183,8 +234,8 @@ impl RealFields<Quantity> for NonlinearParams {
 /// outputs' directional derivatives.
 #[derive(Debug, Clone)]
 struct Direction {
-    point: (NonlinearState, NonlinearInputs),
-    seed: (NonlinearState, [f64; NU]),
+    point: (NonlinearState, NonlinearInputs, f64),
+    seed: (NonlinearState, [f64; NU], f64),
     result: ([Dual<1>; NX], Outputs<Dual<1>>),
 }
 
@@ -262,6 +313,7 @@ impl RealFields<Quantity> for Params {
             Quantity::PackStrokeMax => &mut self.pack_stroke_max,
             Quantity::VxLow => &mut self.vx_low,
             Quantity::AyLinearMax => &mut self.ay_linear_max,
+            Quantity::PackTorqueMax => &mut self.pack_torque_max,
             _ => return None,
         })
     }
@@ -285,6 +337,7 @@ impl ChassisFmu {
             Quantity::Delta => Some(Value::Real(self.inputs.delta)),
             Quantity::Vx => Some(Value::Real(self.inputs.vx)),
             Quantity::Mu => Some(Value::Real(self.mu)),
+            Quantity::PackTorque => Some(Value::Real(self.pack_torque)),
             Quantity::PackLocked => Some(Value::Boolean(p.pack_locked)),
             Quantity::Dynamics => Some(Value::Integer(match self.dynamics {
                 Dynamics::Linear => DYNAMICS_LINEAR,
@@ -334,6 +387,62 @@ impl ChassisFmu {
                 self.pose = POSE.map(|i| x[i]);
             }
         }
+    }
+
+    /// The torque the actuator applies for the command and the parameters, and whether the
+    /// limit clips it.
+    fn applied_torque(&self) -> (f64, bool) {
+        self.chassis.params().applied_pack_torque(self.pack_torque)
+    }
+
+    /// d(applied torque)/d(command): 1 within the limit, 0 where it clips or the pack is locked.
+    fn torque_slope(&self) -> f64 {
+        let (_, limited) = self.applied_torque();
+        if limited || self.chassis.params().pack_locked {
+            0.0
+        } else {
+            1.0
+        }
+    }
+
+    /// Hands the applied torque to both models, after the command or a parameter changed.
+    /// Model Exchange's energy interval from the last completed step then runs at this torque:
+    /// a master sets its inputs at the start of the interval it integrates them over.
+    fn apply_torque(&mut self) {
+        let (tau, _) = self.applied_torque();
+        self.chassis.set_pack_torque(tau);
+        self.nonlinear.set_pack_torque(tau);
+        if let Some(point) = &mut self.energy_point {
+            point.tau = tau;
+        }
+    }
+
+    /// The actuator's mechanical power tau r_b [W] (positive: the actuator drives the pack).
+    fn actuator_power(&self) -> f64 {
+        self.applied_torque().0 * self.state()[RB]
+    }
+
+    fn actuator_point(&self, t: f64) -> ActuatorPoint {
+        let x = self.state();
+        ActuatorPoint { t, psi_b: x[PSIB], r_b: x[RB], tau: self.applied_torque().0 }
+    }
+
+    /// Adds the energies from `before` to now, `t` (see `step_energies`).
+    fn add_energies(&mut self, before: ActuatorPoint, t: f64) {
+        let after = self.actuator_point(t);
+        if before.tau == 0.0 && after.tau == 0.0 {
+            return;
+        }
+        let [drawn, returned] = step_energies(before, after);
+        self.energy[0] += drawn;
+        self.energy[1] += returned;
+    }
+
+    /// Whether the torque limit clips the command, and whether a torque is asked of a locked
+    /// pack and has not been warned of.
+    fn torque_conditions(&self) -> (bool, bool) {
+        let locked_torque = self.chassis.params().pack_locked && self.pack_torque != 0.0 && !self.locked_torque_warned;
+        (self.applied_torque().1, locked_torque)
     }
 
     fn pack_angle(&self) -> f64 {
@@ -392,7 +501,26 @@ impl ChassisFmu {
             },
             |since| format!("t = {t:.6} s: |ay| has been back within the linear tyre range since t = {since:.6} s"),
         );
-        stroke_notice.into_iter().chain(range_notice).for_each(notify);
+        let (limited, locked_torque) = self.torque_conditions();
+        let (tau, max) = (self.pack_torque, p.pack_torque_max);
+        let torque_notice = self.torque_limit.update(
+            t,
+            limited,
+            || {
+                format!(
+                    "t = {t:.6} s: packTorque = {tau:.3} N.m is beyond packTorqueMax = {max:.3} N.m; the actuator applies {:.3} N.m",
+                    max.copysign(tau)
+                )
+            },
+            |since| format!("t = {t:.6} s: packTorque has been back within packTorqueMax since t = {since:.6} s"),
+        );
+        let locked_notice = locked_torque.then(|| {
+            Notice::Warning(format!(
+                "t = {t:.6} s: packTorque = {tau:.3} N.m acts on a locked pack (packLocked = true): it does nothing"
+            ))
+        });
+        self.locked_torque_warned |= locked_torque;
+        stroke_notice.into_iter().chain(range_notice).chain(torque_notice).chain(locked_notice).for_each(notify);
     }
 
     /// The partial derivatives of an output or a state derivative.
@@ -408,6 +536,7 @@ impl ChassisFmu {
             Quantity::Sideslip => c.sideslip_gradient(i),
             Quantity::Ay => c.lateral_acceleration_gradient(i)?,
             Quantity::PackMoment => c.pack_moment_gradient(),
+            Quantity::PackActuatorPower => c.pack_actuator_power_gradient(),
             Quantity::AlphaFront => c.front_slip_gradient(i),
             Quantity::AlphaRear => c.rear_slip_gradient(i),
             Quantity::FyFront => c.front_slip_gradient(i) * -caf,
@@ -423,7 +552,7 @@ impl ChassisFmu {
     /// Linear mode: d(unknown) in the direction (dx, du), du = [delta, vx, mu], from the linear
     /// model's exact gradients; the pose's rates through the same dual numbers as the
     /// nonlinear mode. The lag states and mu enter nothing in this mode.
-    fn linear_directional(&mut self, q: Quantity, dx: &NonlinearState, du: [f64; NU]) -> FmuResult<f64> {
+    fn linear_directional(&mut self, q: Quantity, dx: &NonlinearState, du: [f64; NU], dtau: f64) -> FmuResult<f64> {
         if let Some(i) = state_index(q) {
             return Ok(dx[i]);
         }
@@ -447,22 +576,24 @@ impl ChassisFmu {
             | Quantity::FzRearRight => Ok(0.0),
             _ => {
                 let g = self.gradient(q)?;
-                Ok(g.x.dot(&dx.fixed_rows::<4>(0)) + g.delta * du[0] + g.vx * du[1])
+                Ok(g.x.dot(&dx.fixed_rows::<4>(0)) + g.delta * du[0] + g.vx * du[1] + g.pack_torque * dtau)
             }
         }
     }
 
     /// Nonlinear mode: d(unknown) in the direction (dx, du), exact, from one dual pass.
-    fn nonlinear_directional(&mut self, q: Quantity, dx: &NonlinearState, du: [f64; NU]) -> FmuResult<f64> {
+    fn nonlinear_directional(&mut self, q: Quantity, dx: &NonlinearState, du: [f64; NU], dtau: f64) -> FmuResult<f64> {
         let inputs = self.nl_inputs();
-        let point = (*self.nonlinear()?.state(), inputs);
-        let fresh = self.last_direction.as_ref().is_some_and(|d| d.point == point && d.seed == (*dx, du));
+        let tau = self.applied_torque().0;
+        let point = (*self.nonlinear()?.state(), inputs, tau);
+        let seed = (*dx, du, dtau);
+        let fresh = self.last_direction.as_ref().is_some_and(|d| d.point == point && d.seed == seed);
         if !fresh {
-            let result = self.nonlinear()?.directional_derivative(inputs, dx, du);
+            let result = self.nonlinear()?.directional_derivative_with_torque(inputs, dx, du, dtau);
             // Boxed once, then overwritten in place: no allocation after the first call.
             match &mut self.last_direction {
-                Some(d) => **d = Direction { point, seed: (*dx, du), result },
-                None => self.last_direction = Some(Box::new(Direction { point, seed: (*dx, du), result })),
+                Some(d) => **d = Direction { point, seed, result },
+                None => self.last_direction = Some(Box::new(Direction { point, seed, result })),
             }
         }
         let (f, o) = &self.last_direction.as_ref().expect("filled above").result;
@@ -545,6 +676,12 @@ impl FmuModel for ChassisFmu {
             last_direction: None,
             stroke: Excursion::default(),
             linear_range: Excursion::default(),
+            pack_torque: 0.0,
+            torque_limit: Excursion::default(),
+            locked_torque_warned: false,
+            energy: [0.0; 2],
+            energy_point: None,
+            start_time: 0.0,
         }
     }
 
@@ -557,6 +694,10 @@ impl FmuModel for ChassisFmu {
         let real = match q {
             Quantity::PackStrokeExceeded => return Ok(Value::Boolean(self.stroke.active)),
             Quantity::LinearRangeExceeded => return Ok(Value::Boolean(self.linear_range.active)),
+            Quantity::PackTorqueLimited => return Ok(Value::Boolean(self.torque_limit.active)),
+            Quantity::PackActuatorPower => self.actuator_power(),
+            Quantity::PackEnergyDrawn => self.energy[0],
+            Quantity::PackEnergyReturned => self.energy[1],
             Quantity::Wheelbase => p.wheelbase(),
             Quantity::SpringStiffness => p.spring_stiffness(),
             Quantity::DamperCoefficient => p.damper_coefficient(),
@@ -606,10 +747,14 @@ impl FmuModel for ChassisFmu {
     fn set(&mut self, q: Quantity, value: Value) -> FmuResult {
         // A parameter changes the model under the cached dual pass (inputs are in its key, so
         // setting one keeps the buffer: no allocation on a master's cycle).
-        if !matches!(q, Quantity::Delta | Quantity::Vx | Quantity::Mu) {
+        if !matches!(q, Quantity::Delta | Quantity::Vx | Quantity::Mu | Quantity::PackTorque) {
             self.last_direction = None;
         }
         match (q, value) {
+            (Quantity::PackTorque, Value::Real(x)) => {
+                self.pack_torque = finite("packTorque", x)?;
+                self.apply_torque();
+            }
             (Quantity::Delta, Value::Real(x)) => {
                 self.inputs.delta = finite("delta", x)?;
             }
@@ -651,6 +796,7 @@ impl FmuModel for ChassisFmu {
                 p.pack_locked = b;
                 self.chassis.set_params(p);
                 self.nonlinear_stale = true;
+                self.apply_torque();
             }
             (q, value) => {
                 // A nonlinear parameter leaves the linear model alone: set_params would drop its
@@ -659,6 +805,7 @@ impl FmuModel for ChassisFmu {
                 if p.real_field(q).is_some() {
                     p.set_field(q, value)?;
                     self.chassis.set_params(p);
+                    self.apply_torque();
                 } else {
                     self.nl.set_field(q, value)?;
                 }
@@ -668,7 +815,8 @@ impl FmuModel for ChassisFmu {
         Ok(())
     }
 
-    fn setup_experiment(&mut self, _start_time: f64, tolerance: Option<f64>) -> FmuResult {
+    fn setup_experiment(&mut self, start_time: f64, tolerance: Option<f64>) -> FmuResult {
+        self.start_time = start_time;
         let (tolerance, clamped) = integrator_tolerance(tolerance);
         self.nonlinear.integrator_mut().set_tolerance(tolerance);
         clamped.map_or(Ok(()), Err)
@@ -691,11 +839,24 @@ impl FmuModel for ChassisFmu {
         fmu_export::core::error::all_of(problems)
     }
 
+    fn initialize(&mut self) -> FmuResult {
+        self.energy_point = Some(self.actuator_point(self.start_time));
+        Ok(())
+    }
+
+    fn integrator_step_completed(&mut self, time: f64) {
+        if let Some(before) = self.energy_point {
+            self.add_energies(before, time);
+        }
+        self.energy_point = Some(self.actuator_point(time));
+    }
+
     // Inlined into fmi2DoStep: one call frame less on the path a master takes millions of times.
     #[inline]
     fn do_step(&mut self, time: f64, h: f64, notify: &mut dyn FnMut(Notice)) -> FmuResult {
         #[cfg(feature = "panic-hook")]
         self.provoked_panic(self.inputs.delta);
+        let actuator_before = self.actuator_point(time);
         if self.dynamics == Dynamics::Nonlinear {
             let inputs = self.nl_inputs();
             let c = self.nonlinear()?;
@@ -706,6 +867,7 @@ impl FmuModel for ChassisFmu {
                 c.step_observed(inputs, h, &accepted).map_err(|e| step_error(e, time, h))?;
             }
             let ay = c.outputs(inputs).lateral_acceleration;
+            self.add_energies(actuator_before, time + h);
             self.monitor(time + h, ay, false, notify);
             return Ok(());
         }
@@ -724,6 +886,7 @@ impl FmuModel for ChassisFmu {
             )
             .into());
         }
+        self.add_energies(actuator_before, time + h);
         self.monitor(time + h, ay, true, notify);
         Ok(())
     }
@@ -767,7 +930,11 @@ impl FmuModel for ChassisFmu {
     fn discrete_update_pending(&mut self, time: f64) -> bool {
         let Ok((ay, counts)) = self.lateral_acceleration() else { return false };
         let beyond_range = counts && ay.abs() > self.chassis.params().ay_linear_max;
-        self.stroke.pending(time, self.beyond_stroke()) || self.linear_range.pending(time, beyond_range)
+        let (limited, locked_torque) = self.torque_conditions();
+        self.stroke.pending(time, self.beyond_stroke())
+            || self.linear_range.pending(time, beyond_range)
+            || self.torque_limit.pending(time, limited)
+            || locked_torque
     }
 
     fn update_discrete(&mut self, time: f64, notify: &mut dyn FnMut(Notice)) {
@@ -782,18 +949,33 @@ impl FmuModel for ChassisFmu {
     fn directional_derivative(&mut self, unknown: Quantity, knowns: &[Quantity], seed: &[f64]) -> FmuResult<f64> {
         let mut dx = NonlinearState::zeros();
         let mut du = [0.0; NU];
+        let mut dtau = 0.0;
         for (k, s) in knowns.iter().zip(seed) {
             match (k, state_index(*k)) {
                 (_, Some(i)) => dx[i] += s,
                 (Quantity::Delta, None) => du[0] += s,
                 (Quantity::Vx, None) => du[1] += s,
                 (Quantity::Mu, None) => du[2] += s,
+                (Quantity::PackTorque, None) => dtau += s,
                 (other, None) => return Err(FmuError::error(format!("{other:?} is not a known of this model"))),
             }
         }
+        // The model sees the torque it applies: the command's direction through the limit.
+        let dtau = dtau * self.torque_slope();
+        // The actuator's quantities are the same in both modes: P = tau r_b, r_b a state.
+        let power = |fmu: &Self| {
+            let tau = fmu.applied_torque().0;
+            (fmu.actuator_power(), dtau * fmu.state()[RB] + tau * dx[RB])
+        };
+        match unknown {
+            // Sums over past steps: nothing at this instant moves them.
+            Quantity::PackEnergyDrawn | Quantity::PackEnergyReturned => return Ok(0.0),
+            Quantity::PackActuatorPower => return Ok(power(self).1),
+            _ => {}
+        }
         match self.dynamics {
-            Dynamics::Linear => self.linear_directional(unknown, &dx, du),
-            Dynamics::Nonlinear => self.nonlinear_directional(unknown, &dx, du),
+            Dynamics::Linear => self.linear_directional(unknown, &dx, du, dtau),
+            Dynamics::Nonlinear => self.nonlinear_directional(unknown, &dx, du, dtau),
         }
     }
 
@@ -812,6 +994,15 @@ impl FmuModel for ChassisFmu {
         // The tolerance of fmi2SetupExperiment: a fresh instance would otherwise integrate a
         // restored state at the default.
         out.extend_from_slice(&self.nonlinear.integrator().tolerance().to_le_bytes());
+        // The actuator: its limit flag, whether a torque on a locked pack was warned of, the
+        // energies and Model Exchange's point they are summed from.
+        out.push(self.torque_limit.active as u8);
+        out.push(self.locked_torque_warned as u8);
+        let point = self.energy_point.unwrap_or(ActuatorPoint { t: 0.0, psi_b: 0.0, r_b: 0.0, tau: 0.0 });
+        out.push(self.energy_point.is_some() as u8);
+        for v in [self.energy[0], self.energy[1], point.t, point.psi_b, point.r_b, point.tau] {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
     }
 
     fn read_internal_state(&mut self, bytes: &mut ByteReader) -> FmuResult {
@@ -825,6 +1016,29 @@ impl FmuModel for ChassisFmu {
         let next = bytes.finite("integrator step size")?;
         let previous_error = bytes.finite("integrator error norm")?;
         let tolerance = bytes.finite("integrator tolerance")?;
+        let torque_limit = Excursion::from_flag(bytes.flag()?);
+        let locked_torque_warned = bytes.flag()?;
+        let has_point = bytes.flag()?;
+        let energy = [bytes.finite("packEnergyDrawn")?, bytes.finite("packEnergyReturned")?];
+        let point = ActuatorPoint {
+            t: bytes.finite("actuator point time")?,
+            psi_b: bytes.finite("actuator point pack angle")?,
+            r_b: bytes.finite("actuator point pack rate")?,
+            tau: bytes.finite("actuator point torque")?,
+        };
+        if energy.iter().any(|&e| e < 0.0) {
+            return Err(format!(
+                "actuator energies {energy:?} J: an integral of a non-negative power cannot be negative"
+            )
+            .into());
+        }
+        let (max, locked) = (self.chassis.params().pack_torque_max, self.chassis.params().pack_locked);
+        if point.tau.abs() > max || (locked && point.tau != 0.0) {
+            return Err(format!("the actuator point's torque {} N.m is not one the actuator applies", point.tau).into());
+        }
+        if !has_point && point != (ActuatorPoint { t: 0.0, psi_b: 0.0, r_b: 0.0, tau: 0.0 }) {
+            return Err("an actuator point without its flag".into());
+        }
         let history = (has_next.then_some(next), previous_error);
         // Without a next step size, write_internal_state writes 0.0.
         let written = has_next || next.to_bits() == 0;
@@ -851,22 +1065,44 @@ impl FmuModel for ChassisFmu {
         if self.chassis.params().pack_locked && stroke.active {
             return Err("packStrokeExceeded is raised with the pack locked, which never raises it".into());
         }
+        if self.chassis.params().pack_locked && torque_limit.active {
+            return Err("packTorqueLimited is raised with the pack locked, where the actuator applies nothing".into());
+        }
+        if self.chassis.params().pack_locked && energy != [0.0; 2] {
+            return Err("the actuator has drawn or returned energy with the pack locked, where it does no work".into());
+        }
         self.set_state(&x);
         self.stroke = stroke;
         self.linear_range = linear_range;
+        self.torque_limit = torque_limit;
+        self.locked_torque_warned = locked_torque_warned;
+        self.energy = energy;
+        self.energy_point = has_point.then_some(point);
         self.nonlinear.integrator_mut().set_step_size_history(history.0, previous_error);
         self.nonlinear.integrator_mut().set_tolerance(tolerance);
         Ok(())
     }
 
-    fn check_restored(&self, _time: f64, before_start: bool) -> FmuResult {
+    fn check_restored(&self, time: f64, before_start: bool) -> FmuResult {
+        if let Some(p) = self.energy_point.filter(|p| p.t > time) {
+            return Err(
+                format!("the actuator's last point, t = {} s, is after the snapshot's time {time} s", p.t).into()
+            );
+        }
         if !before_start {
             return Ok(());
         }
         // Nothing moves the chassis before initialization ends: only x0, y0, yaw0 place it.
         let untouched = [
             (self.state() == NonlinearModel::straight_running(self.pose0), "the state is not at rest at x0, y0, yaw0"),
-            (!(self.stroke.active || self.linear_range.active), "a validity flag is raised"),
+            (
+                !(self.stroke.active
+                    || self.linear_range.active
+                    || self.torque_limit.active
+                    || self.locked_torque_warned),
+                "a validity flag is raised",
+            ),
+            (self.energy == [0.0; 2] && self.energy_point.is_none(), "the actuator has drawn or returned energy"),
             (
                 self.nonlinear.integrator().step_size_history() == FRESH_HISTORY,
                 "the integrator has a step-size history",

@@ -95,6 +95,13 @@ pub enum Quantity {
     DerX,
     DerY,
     DerYaw,
+    // The pack's actuator
+    PackTorque,
+    PackTorqueMax,
+    PackTorqueLimited,
+    PackActuatorPower,
+    PackEnergyDrawn,
+    PackEnergyReturned,
 }
 
 use Causality::{CalculatedParameter as Calc, Input, Local, Output, Parameter};
@@ -161,7 +168,7 @@ const REAR_FORCE: &[&str] = nonlinear_only!("vy", "yawRate", "vx", "b", "Car", "
 macro_rules! whole_model {
     ($($extra:literal),*) => {
         nonlinear_only!("vy", "yawRate", "packRate", "packAngle", "delta", "vx", "m", "mb", "Iz", "Izb", "a", "b", "Caf",
-                        "Car", "Kb", "Cb", "e1", "e2", "packLocked", "vxLow" $(, $extra)*)
+                        "Car", "Kb", "Cb", "e1", "e2", "packLocked", "vxLow", "packTorque", "packTorqueMax" $(, $extra)*)
     };
 }
 /// Everything dvy/dt, dr/dt and dr_b/dt are computed from: the whole model.
@@ -176,10 +183,12 @@ const FRONT_LAG: &[&str] =
     &["vy", "yawRate", "delta", "vx", "a", "vxLow", "alphaFrontLag", "relaxationFront", "dynamics"];
 const REAR_LAG: &[&str] = &["vy", "yawRate", "vx", "b", "vxLow", "alphaRearLag", "relaxationRear", "dynamics"];
 const TRANSFER_LAG: &[&str] = nonlinear_only!("delta", "vx", "m", "a", "b", "Caf", "Car", "vxLow", "loadTransferLag");
+/// The actuator's power tau r_b, tau the command clipped to the limit (0 when locked).
+const ACTUATOR_POWER: &[&str] = &["packRate", "packTorque", "packTorqueMax", "packLocked"];
 /// The pose's rates, from the velocities and the heading.
 const POSE_RATE: &[&str] = &["vx", "vy", "yaw"];
 
-pub static VARIABLES: [Variable<Quantity>; 78] = [
+pub static VARIABLES: [Variable<Quantity>; 84] = [
     real(1, "delta", "rad", DEG, Input, Continuous, Q::Delta, &[], "Front wheel steer angle, positive to the left"),
     at_least(real(2, "vx", "m/s", Some("km/h"), Input, Continuous, Q::Vx, &[], "Longitudinal speed, forward (>= 0)"), 0.0),
     between(real(3, "mu", "1", None, Input, Continuous, Q::Mu, &[], "Road friction coefficient, in (0, 2]; start: the road of the calibrated step steer (Table 7 fit). The linear mode ignores it"), 0.0, 2.0),
@@ -258,6 +267,12 @@ pub static VARIABLES: [Variable<Quantity>; 78] = [
     real(57, "der(x)", "m/s", None, Local, Continuous, Q::DerX, POSE_RATE, "Time derivative of x"),
     real(58, "der(y)", "m/s", None, Local, Continuous, Q::DerY, POSE_RATE, "Time derivative of y"),
     real(59, "der(yaw)", "rad/s", DEG_S, Local, Continuous, Q::DerYaw, &["yawRate"], "Time derivative of yaw, equal to yawRate"),
+    real(4, "packTorque", "N.m", None, Input, Continuous, Q::PackTorque, &[], "Actuator torque between body and pack, on the pack about +z (turning it to the left relative to the body), the reaction on the body; clipped to packTorqueMax, ignored when the pack is locked"),
+    at_least(real(136, "packTorqueMax", "N.m", None, Parameter, Tunable, Q::PackTorqueMax, &[], "Largest torque the pack's actuator applies; a larger packTorque is clipped to it and raises packTorqueLimited (500 N.m: 2.5 times the spring moment at the 8 deg stroke, above the peaks of issue 23's control studies)"), 0.0),
+    typed(real(32, "packTorqueLimited", NO_UNIT, None, Output, Discrete, Q::PackTorqueLimited, &["packTorque", "packTorqueMax", "packLocked"], "True while |packTorque| > packTorqueMax at the communication point: the actuator applies packTorqueMax with packTorque's sign"), Type::Boolean),
+    real(33, "packActuatorPower", "W", None, Output, Continuous, Q::PackActuatorPower, ACTUATOR_POWER, "Mechanical power of the actuator, applied torque times packRate: positive while it drives the pack, negative while the pack drives it (electrical losses left out)"),
+    real(34, "packEnergyDrawn", "J", None, Output, Continuous, Q::PackEnergyDrawn, &[], "Energy the actuator has put into the pack since the start, the integral of max(packActuatorPower, 0), summed over communication steps (Model Exchange: completed integrator steps)"),
+    real(35, "packEnergyReturned", "J", None, Output, Continuous, Q::PackEnergyReturned, &[], "Energy the pack has given back to the actuator since the start, the integral of max(-packActuatorPower, 0), summed as packEnergyDrawn"),
 ];
 
 const RAD_TO_DEG: f64 = 180.0 / PI;
@@ -265,7 +280,7 @@ const DEG_TO_RAD: f64 = PI / 180.0;
 const STANDARD_GRAVITY: f64 = 9.80665;
 
 /// SI units with their exponents of kg, m, s, A, K, mol, cd, rad, and display units.
-pub static UNITS: [Unit; 20] = [
+pub static UNITS: [Unit; 22] = [
     Unit { name: "1", base: [0, 0, 0, 0, 0, 0, 0, 0], display: &[] },
     Unit { name: "rad", base: [0, 0, 0, 0, 0, 0, 0, 1], display: &[("deg", RAD_TO_DEG)] },
     Unit { name: "rad/s", base: [0, 0, -1, 0, 0, 0, 0, 1], display: &[("deg/s", RAD_TO_DEG)] },
@@ -286,4 +301,6 @@ pub static UNITS: [Unit; 20] = [
     Unit { name: "s2/m2", base: [0, -2, 2, 0, 0, 0, 0, 0], display: &[] },
     Unit { name: "s", base: [0, 0, 1, 0, 0, 0, 0, 0], display: &[] },
     Unit { name: "m/s3", base: [0, 1, -3, 0, 0, 0, 0, 0], display: &[] },
+    Unit { name: "W", base: [1, 2, -3, 0, 0, 0, 0, 0], display: &[] },
+    Unit { name: "J", base: [1, 2, -2, 0, 0, 0, 0, 0], display: &[] },
 ];

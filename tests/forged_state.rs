@@ -13,7 +13,10 @@
 //! last error norm of its PI controller (f64; Hairer-Norsett-Wanner's DOPRI5 keeps it in
 //! [1e-4, 1]: an accepted step has a norm of at most 1, remembered as at least 1e-4), then its
 //! relative tolerance (f64; fmi2SetupExperiment leaves 1e-9 or the master's, positive and
-//! clamped to at most 1e-2).
+//! clamped to at most 1e-2); then the pack actuator's: the flag packTorqueLimited and whether the
+//! locked-pack warning was given (u8), whether Model Exchange's energy point is set (u8), the
+//! energies drawn and returned (f64, never negative) and the point: time, pack angle, pack rate
+//! and applied torque (f64; all 0 without it).
 use fmu_export::testing::boundary::{Fmu, Subject, OK};
 use fmu_export::testing::forge::{assert_accepted, assert_refused, forge, reseal, Layout};
 use fmu_export::Value;
@@ -27,6 +30,13 @@ const HAS_NEXT: usize = RANGE_FLAG + 1;
 const NEXT: usize = HAS_NEXT + 1;
 const ERROR_NORM: usize = NEXT + 8;
 const TOLERANCE: usize = ERROR_NORM + 8;
+const TORQUE_FLAG: usize = TOLERANCE + 8;
+const LOCKED_WARNED: usize = TORQUE_FLAG + 1;
+const HAS_POINT: usize = LOCKED_WARNED + 1;
+const ENERGY: [usize; 2] = [HAS_POINT + 1, HAS_POINT + 9];
+const POINT_TIME: usize = ENERGY[1] + 8;
+const POINT_TORQUE: usize = POINT_TIME + 24;
+const END: usize = POINT_TORQUE + 8;
 /// x, y, yaw in the state vector.
 const POSE: [usize; 3] = [7, 8, 9];
 
@@ -85,7 +95,7 @@ fn every_state_and_flag_of_the_model_part_is_checked() {
             // A finite state is one fmi2SetContinuousStates could have set: accepted.
             assert_accepted(&f, &forge(&b, at(8 * k), &le(1e-3 * (k + 1) as f64)), &format!("{mode} state {k}"));
         }
-        for flag in [STROKE_FLAG, RANGE_FLAG, HAS_NEXT] {
+        for flag in [STROKE_FLAG, RANGE_FLAG, HAS_NEXT, TORQUE_FLAG, LOCKED_WARNED, HAS_POINT] {
             assert_refused(&f, held, &forge(&b, at(flag), &[2]), "where a Boolean");
         }
         assert_accepted(&f, &reseal(b[..l.checksum].to_vec()), &format!("the genuine {mode} state"));
@@ -130,7 +140,7 @@ fn the_integrator_tolerance_is_one_setup_experiment_could_leave() {
         let (b, l) = blob(&s, &f);
         let at = l.internal + TOLERANCE;
         assert_eq!(b[at..at + 8], le(1e-9), "the default tolerance, where the model part says");
-        assert_eq!(l.internal + TOLERANCE + 8, l.checksum, "the tolerance is the model part's last field");
+        assert_eq!(l.internal + END, l.checksum, "the actuator's point is the model part's last field");
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             assert_refused(&f, held, &forge(&b, at, &le(bad)), "integrator tolerance");
         }
@@ -149,12 +159,49 @@ fn a_state_of_the_format_before_the_tolerance_is_refused_by_its_version() {
     let f = instance(&s, &[NONLINEAR], true);
     let held = f.get_state();
     let (b, l) = blob(&s, &f);
-    // Format 2 had no tolerance: its blob is this one without the field, with version 2.
-    let mut old = b[..l.internal + TOLERANCE].to_vec();
-    old[8..10].copy_from_slice(&2u16.to_le_bytes());
-    let length = u32::from_le_bytes(old[l.internal_length..l.internal].try_into().unwrap()) - 8;
-    old[l.internal_length..l.internal].copy_from_slice(&length.to_le_bytes());
-    assert_refused(&f, held, &reseal(old), "format 2 is not supported (this FMU reads 3)");
+    // Format 2 had no tolerance and no actuator: its blob is this one without them, with
+    // version 2; format 3 had no actuator.
+    for (version, end) in [(2u16, TOLERANCE), (3, TORQUE_FLAG)] {
+        let mut old = b[..l.internal + end].to_vec();
+        old[8..10].copy_from_slice(&version.to_le_bytes());
+        let length = u32::from_le_bytes(old[l.internal_length..l.internal].try_into().unwrap()) - (END - end) as u32;
+        old[l.internal_length..l.internal].copy_from_slice(&length.to_le_bytes());
+        assert_refused(&f, held, &reseal(old), &format!("format {version} is not supported (this FMU reads 4)"));
+    }
+}
+
+#[test]
+fn the_actuator_fields_are_ones_a_run_could_leave() {
+    let s = subject();
+    let torque = ("packTorque", Value::Real(800.0));
+    for values in [vec![torque.clone()], vec![torque.clone(), NONLINEAR]] {
+        let f = instance(&s, &values, true);
+        let held = f.get_state();
+        let (b, l) = blob(&s, &f);
+        let at = |k: usize| l.internal + k;
+        assert_eq!(b[at(TORQUE_FLAG)], 1, "800 N.m is beyond the default limit of 500 N.m");
+        let drawn = f64::from_le_bytes(b[at(ENERGY[0])..at(ENERGY[0]) + 8].try_into().unwrap());
+        assert!(drawn > 0.0, "the actuator drove the pack: {drawn} J");
+        for k in ENERGY {
+            assert_refused(&f, held, &forge(&b, at(k), &le(-1e-9)), "cannot be negative");
+            assert_refused(&f, held, &forge(&b, at(k), &le(f64::NAN)), "packEnergy");
+            assert_accepted(&f, &forge(&b, at(k), &le(3.5)), "a positive energy");
+        }
+        // Initialization sets Model Exchange's point at the start; co-simulation never moves it.
+        assert_eq!(b[at(HAS_POINT)], 1);
+        assert_refused(&f, held, &forge(&b, at(HAS_POINT), &[0]), "without its flag");
+        let with_point = forge(&b, at(POINT_TIME), &le(0.1));
+        assert_accepted(&f, &with_point, "a point at 0.1 s");
+        assert_refused(&f, held, &forge(&with_point, at(POINT_TORQUE), &le(600.0)), "not one the actuator applies");
+        assert_refused(&f, held, &forge(&with_point, at(POINT_TIME), &le(1.0)), "after the snapshot's time");
+    }
+    // A locked pack never limits, draws nor returns.
+    let locked = instance(&s, &[("packLocked", Value::Boolean(true)), torque], true);
+    let held = locked.get_state();
+    let (k, kl) = blob(&s, &locked);
+    assert_eq!(k[kl.internal + LOCKED_WARNED], 1, "the torque on a locked pack was warned of");
+    assert_refused(&locked, held, &forge(&k, kl.internal + TORQUE_FLAG, &[1]), "packTorqueLimited");
+    assert_refused(&locked, held, &forge(&k, kl.internal + ENERGY[0], &le(1.0)), "with the pack locked");
 }
 
 #[test]
@@ -200,9 +247,10 @@ fn nothing_has_moved_before_initialization_ends() {
             }
             assert_refused(&f, held, &forge(&b, at(8 * k), &le(x + 1e-3)), "not at rest at x0, y0, yaw0");
         }
-        for flag in [STROKE_FLAG, RANGE_FLAG] {
+        for flag in [STROKE_FLAG, RANGE_FLAG, TORQUE_FLAG, LOCKED_WARNED] {
             assert_refused(&f, held, &forge(&b, at(flag), &[1]), "is raised");
         }
+        assert_refused(&f, held, &forge(&b, at(ENERGY[0]), &le(1.0)), "drawn or returned energy");
         let with_history = forge(&forge(&b, at(HAS_NEXT), &[1]), at(NEXT), &le(1e-3));
         let reason = if values.len() == 2 { "step-size history" } else { "the linear mode never integrates" };
         assert_refused(&f, held, &with_history, reason);

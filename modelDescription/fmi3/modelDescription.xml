@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="OscillatablePackChassis" instantiationToken="{2c435736-7f53-06ce-cf35-a7bcd87bc450}" description="Single-track chassis of an electric vehicle whose battery pack swings in yaw on a vertical bearing held by two spring-dampers (Tian, Hu, Gao, Ding, Chen): the paper's linear model, or (dynamics = nonlinear) Magic Formula tyres with friction, load transfer, tyre lag and the pack's end stop; packLocked gives the conventional chassis" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="OscillatablePackChassis" instantiationToken="{80580358-e8e7-24c2-72eb-267f13b2aeb4}" description="Single-track chassis of an electric vehicle whose battery pack swings in yaw on a vertical bearing held by two spring-dampers (Tian, Hu, Gao, Ding, Chen): the paper's linear model, or (dynamics = nonlinear) Magic Formula tyres with friction, load transfer, tyre lag and the pack's end stop; packLocked gives the conventional chassis" version="0.1.0" generationTool="fmi2-export 0.1.0" variableNamingConvention="flat">
   <ModelExchange modelIdentifier="OscillatablePackChassis" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="true"/>
   <CoSimulation modelIdentifier="OscillatablePackChassis" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="1" hasEventMode="false" providesIntermediateUpdate="true"/>
   <UnitDefinitions>
@@ -70,6 +70,12 @@
     </Unit>
     <Unit name="m/s3">
       <BaseUnit m="1" s="-3"/>
+    </Unit>
+    <Unit name="W">
+      <BaseUnit kg="1" m="2" s="-3"/>
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
     </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
@@ -167,6 +173,12 @@
     <Float64 name="der(x)" valueReference="57" description="Time derivative of x" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="21"/>
     <Float64 name="der(y)" valueReference="58" description="Time derivative of y" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="22"/>
     <Float64 name="der(yaw)" valueReference="59" description="Time derivative of yaw, equal to yawRate" causality="local" variability="continuous" initial="calculated" unit="rad/s" displayUnit="deg/s" derivative="23"/>
+    <Float64 name="packTorque" valueReference="4" description="Actuator torque between body and pack, on the pack about +z (turning it to the left relative to the body), the reaction on the body; clipped to packTorqueMax, ignored when the pack is locked" causality="input" variability="continuous" unit="N.m" start="0.0"/>
+    <Float64 name="packTorqueMax" valueReference="136" description="Largest torque the pack's actuator applies; a larger packTorque is clipped to it and raises packTorqueLimited (500 N.m: 2.5 times the spring moment at the 8 deg stroke, above the peaks of issue 23's control studies)" causality="parameter" variability="tunable" initial="exact" unit="N.m" min="0.0" start="500.0"/>
+    <Boolean name="packTorqueLimited" valueReference="32" description="True while |packTorque| &gt; packTorqueMax at the communication point: the actuator applies packTorqueMax with packTorque's sign" causality="output" variability="discrete" initial="calculated"/>
+    <Float64 name="packActuatorPower" valueReference="33" description="Mechanical power of the actuator, applied torque times packRate: positive while it drives the pack, negative while the pack drives it (electrical losses left out)" causality="output" variability="continuous" initial="calculated" unit="W"/>
+    <Float64 name="packEnergyDrawn" valueReference="34" description="Energy the actuator has put into the pack since the start, the integral of max(packActuatorPower, 0), summed over communication steps (Model Exchange: completed integrator steps)" causality="output" variability="continuous" initial="calculated" unit="J"/>
+    <Float64 name="packEnergyReturned" valueReference="35" description="Energy the pack has given back to the actuator since the start, the integral of max(-packActuatorPower, 0), summed as packEnergyDrawn" causality="output" variability="continuous" initial="calculated" unit="J"/>
     <Float64 name="eventIndicator[1]" valueReference="206" description="An event indicator of Model Exchange (fmi3GetEventIndicators; an event is where it changes sign)" causality="local" variability="continuous"/>
     <Float64 name="eventIndicator[2]" valueReference="207" description="An event indicator of Model Exchange (fmi3GetEventIndicators; an event is where it changes sign)" causality="local" variability="continuous"/>
   </ModelVariables>
@@ -174,7 +186,7 @@
     <Output valueReference="10" dependencies="10"/>
     <Output valueReference="11" dependencies="11"/>
     <Output valueReference="12" dependencies="2 14"/>
-    <Output valueReference="13" dependencies="1 2 3 10 11 14 15 40 41 42"/>
+    <Output valueReference="13" dependencies="1 2 3 4 10 11 14 15 40 41 42"/>
     <Output valueReference="14" dependencies="14"/>
     <Output valueReference="15" dependencies="15"/>
     <Output valueReference="16" dependencies="11 15"/>
@@ -183,7 +195,7 @@
     <Output valueReference="19" dependencies="1 2 3 10 14 40 41 42"/>
     <Output valueReference="20" dependencies="2 3 10 14 40 41 42"/>
     <Output valueReference="30" dependencies="11"/>
-    <Output valueReference="31" dependencies="1 2 3 10 11 14 15 40 41 42"/>
+    <Output valueReference="31" dependencies="1 2 3 4 10 11 14 15 40 41 42"/>
     <Output valueReference="21" dependencies="21"/>
     <Output valueReference="22" dependencies="22"/>
     <Output valueReference="23" dependencies="23"/>
@@ -191,9 +203,13 @@
     <Output valueReference="25" dependencies="42"/>
     <Output valueReference="26" dependencies="42"/>
     <Output valueReference="27" dependencies="42"/>
-    <ContinuousStateDerivative valueReference="50" dependencies="1 2 3 10 11 14 15 40 41 42"/>
-    <ContinuousStateDerivative valueReference="51" dependencies="1 2 3 10 11 14 15 40 41 42"/>
-    <ContinuousStateDerivative valueReference="52" dependencies="1 2 3 10 11 14 15 40 41 42"/>
+    <Output valueReference="32" dependencies="4"/>
+    <Output valueReference="33" dependencies="4 15"/>
+    <Output valueReference="34" dependencies=""/>
+    <Output valueReference="35" dependencies=""/>
+    <ContinuousStateDerivative valueReference="50" dependencies="1 2 3 4 10 11 14 15 40 41 42"/>
+    <ContinuousStateDerivative valueReference="51" dependencies="1 2 3 4 10 11 14 15 40 41 42"/>
+    <ContinuousStateDerivative valueReference="52" dependencies="1 2 3 4 10 11 14 15 40 41 42"/>
     <ContinuousStateDerivative valueReference="53" dependencies="15"/>
     <ContinuousStateDerivative valueReference="54" dependencies="1 2 10 14 40"/>
     <ContinuousStateDerivative valueReference="55" dependencies="2 10 14 41"/>
@@ -204,7 +220,7 @@
     <InitialUnknown valueReference="10" dependencies=""/>
     <InitialUnknown valueReference="11" dependencies=""/>
     <InitialUnknown valueReference="12" dependencies="2 115"/>
-    <InitialUnknown valueReference="13" dependencies="1 2 3 100 101 102 103 104 105 106 107 108 109 111 112 113 114 115 117 121 122 123 124 125 126 127 128 129 133 134 135"/>
+    <InitialUnknown valueReference="13" dependencies="1 2 3 4 100 101 102 103 104 105 106 107 108 109 111 112 113 114 115 117 121 122 123 124 125 126 127 128 129 133 134 135 136"/>
     <InitialUnknown valueReference="14" dependencies=""/>
     <InitialUnknown valueReference="15" dependencies=""/>
     <InitialUnknown valueReference="16" dependencies="108 109 114"/>
@@ -213,7 +229,7 @@
     <InitialUnknown valueReference="19" dependencies="1 2 3 100 104 105 106 113 115 117 121 122 123 124 125 126 127 128 129 133 134 135"/>
     <InitialUnknown valueReference="20" dependencies="2 3 100 104 105 106 107 113 115 117 121 122 123 124 125 126 127 128 129 133 134 135"/>
     <InitialUnknown valueReference="30" dependencies="113 114"/>
-    <InitialUnknown valueReference="31" dependencies="1 2 3 100 101 102 103 104 105 106 107 108 109 111 112 113 114 115 116 117 121 122 123 124 125 126 127 128 129 133 134 135"/>
+    <InitialUnknown valueReference="31" dependencies="1 2 3 4 100 101 102 103 104 105 106 107 108 109 111 112 113 114 115 116 117 121 122 123 124 125 126 127 128 129 133 134 135 136"/>
     <InitialUnknown valueReference="21" dependencies=""/>
     <InitialUnknown valueReference="22" dependencies=""/>
     <InitialUnknown valueReference="23" dependencies=""/>
@@ -230,9 +246,9 @@
     <InitialUnknown valueReference="203" dependencies="103 108 109"/>
     <InitialUnknown valueReference="204" dependencies="103 108"/>
     <InitialUnknown valueReference="205" dependencies="100 104 105 106 107"/>
-    <InitialUnknown valueReference="50" dependencies="1 2 3 100 101 102 103 104 105 106 107 108 109 111 112 113 114 115 117 121 122 123 124 125 126 127 128 129 133 134 135"/>
-    <InitialUnknown valueReference="51" dependencies="1 2 3 100 101 102 103 104 105 106 107 108 109 111 112 113 114 115 117 121 122 123 124 125 126 127 128 129 133 134 135"/>
-    <InitialUnknown valueReference="52" dependencies="1 2 3 100 101 102 103 104 105 106 107 108 109 111 112 113 114 115 117 121 122 123 124 125 126 127 128 129 133 134 135"/>
+    <InitialUnknown valueReference="50" dependencies="1 2 3 4 100 101 102 103 104 105 106 107 108 109 111 112 113 114 115 117 121 122 123 124 125 126 127 128 129 133 134 135 136"/>
+    <InitialUnknown valueReference="51" dependencies="1 2 3 4 100 101 102 103 104 105 106 107 108 109 111 112 113 114 115 117 121 122 123 124 125 126 127 128 129 133 134 135 136"/>
+    <InitialUnknown valueReference="52" dependencies="1 2 3 4 100 101 102 103 104 105 106 107 108 109 111 112 113 114 115 117 121 122 123 124 125 126 127 128 129 133 134 135 136"/>
     <InitialUnknown valueReference="53" dependencies=""/>
     <InitialUnknown valueReference="54" dependencies="1 2 104 115 117 130"/>
     <InitialUnknown valueReference="55" dependencies="2 105 115 117 131"/>
@@ -240,6 +256,10 @@
     <InitialUnknown valueReference="57" dependencies="2"/>
     <InitialUnknown valueReference="58" dependencies="2"/>
     <InitialUnknown valueReference="59" dependencies=""/>
+    <InitialUnknown valueReference="32" dependencies="4 114 136"/>
+    <InitialUnknown valueReference="33" dependencies="4 114 136"/>
+    <InitialUnknown valueReference="34" dependencies=""/>
+    <InitialUnknown valueReference="35" dependencies=""/>
     <EventIndicator valueReference="206"/>
     <EventIndicator valueReference="207"/>
   </ModelStructure>

@@ -1,6 +1,7 @@
 //! Exact partial derivatives of the state derivatives and of the outputs with respect to the
 //! state and the two inputs, from the model's matrices: what an implicit solver of a Modelica
 //! tool or a linearising master asks for, without the noise of finite differences.
+//! The actuator torque counts among the inputs: d/dtau of the torque the actuator applies.
 
 use super::linear::{slip_speed, PSIB, R, RB, VY};
 use super::{Chassis, Inputs, ModelError, State};
@@ -12,6 +13,8 @@ pub struct Gradient {
     pub x: State,
     pub delta: f64,
     pub vx: f64,
+    /// With respect to the applied actuator torque tau.
+    pub pack_torque: f64,
 }
 
 impl Gradient {
@@ -19,7 +22,7 @@ impl Gradient {
     pub fn of_state(i: usize) -> Self {
         let mut x = State::zeros();
         x[i] = 1.0;
-        Gradient { x, delta: 0.0, vx: 0.0 }
+        Gradient { x, delta: 0.0, vx: 0.0, pack_torque: 0.0 }
     }
 }
 
@@ -33,13 +36,25 @@ fn slip_slope(vx: f64, vx_low: f64) -> f64 {
 }
 
 impl Chassis {
-    /// Of dx_i/dt = (A x + B delta)_i: row i of A, B_i, and (dA/dvx x + dB/dvx delta)_i.
+    /// Of dx_i/dt = (A x + B delta + T tau)_i: row i of A, B_i, (dA/dvx x + dB/dvx delta)_i
+    /// and T_i (T does not depend on the speed).
     pub fn derivative_gradient(&mut self, i: usize, inputs: Inputs) -> Result<Gradient, ModelError> {
         let x = self.x;
+        let pack_torque = self.torque_column()?[i];
         let slope = self.system_speed_slope(inputs.vx)?;
         let vx = slope.a.row(i).transpose().dot(&x) + slope.b[i] * inputs.delta;
         let sys = self.system(inputs.vx)?;
-        Ok(Gradient { x: sys.a.row(i).transpose(), delta: sys.b[i], vx })
+        Ok(Gradient { x: sys.a.row(i).transpose(), delta: sys.b[i], vx, pack_torque })
+    }
+
+    /// Of the actuator power tau r_b (0 when locked).
+    pub fn pack_actuator_power_gradient(&self) -> Gradient {
+        let mut g = Gradient::of_state(RB) * 0.0;
+        if !self.params.pack_locked {
+            g.x[RB] = self.pack_torque;
+            g.pack_torque = self.x[RB];
+        }
+        g
     }
 
     /// Of ay = dvy/dt + vx r.
@@ -71,6 +86,7 @@ impl Chassis {
             x,
             delta: -inputs.vx / u,
             vx: (-inputs.delta - alpha * slip_slope(inputs.vx, self.params.vx_low)) / u,
+            pack_torque: 0.0,
         }
     }
 
@@ -81,7 +97,7 @@ impl Chassis {
         let mut x = State::zeros();
         x[VY] = 1.0 / u;
         x[R] = -self.params.b / u;
-        Gradient { x, delta: 0.0, vx: -alpha * slip_slope(inputs.vx, self.params.vx_low) / u }
+        Gradient { x, delta: 0.0, vx: -alpha * slip_slope(inputs.vx, self.params.vx_low) / u, pack_torque: 0.0 }
     }
 
     /// Of the pack moment Kb psi_b + Cb r_b (0 when locked).
@@ -91,7 +107,7 @@ impl Chassis {
             x[PSIB] = self.params.kb;
             x[RB] = self.params.cb;
         }
-        Gradient { x, delta: 0.0, vx: 0.0 }
+        Gradient { x, delta: 0.0, vx: 0.0, pack_torque: 0.0 }
     }
 }
 
@@ -99,7 +115,7 @@ impl std::ops::Mul<f64> for Gradient {
     type Output = Gradient;
 
     fn mul(self, k: f64) -> Gradient {
-        Gradient { x: self.x * k, delta: self.delta * k, vx: self.vx * k }
+        Gradient { x: self.x * k, delta: self.delta * k, vx: self.vx * k, pack_torque: self.pack_torque * k }
     }
 }
 

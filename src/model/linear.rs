@@ -133,6 +133,23 @@ fn solve(p: &Params, q: &Matrix4<f64>, r: &Vector4<f64>) -> Option<ContinuousSys
     }
 }
 
+/// The column of P^-1 through which the actuator torque tau between body and pack drives the
+/// state: dx/dt = A x + B delta + T tau with P T = [0, 0, 1, 0]^T.
+///
+/// Why the generalised force is (0, 0, tau, 0) for any offsets e1, e2: tau turns the pack
+/// about +z and -tau turns the body, a pure couple, so it does no work on any translation and
+/// its virtual work is tau d(psi + psi_b) - tau d(psi) = tau d(psi_b). Only the pack's row
+/// (the generalised force of psi_b) receives it; the yaw row of body plus pack does not, as
+/// the spring-dampers' moment Kb psi_b + Cb r_b, internal in the same way, enters only that
+/// row of Q. The speed does not enter T (P does not depend on it). A locked pack has no psi_b:
+/// the torque is internal to one rigid body and T = 0.
+pub fn torque_input(p: &Params) -> Option<Vector4<f64>> {
+    if p.pack_locked {
+        return Some(Vector4::zeros());
+    }
+    Some(mass_matrix(p).cholesky()?.solve(&Vector4::new(0.0, 0.0, 1.0, 0.0)))
+}
+
 /// A and B at speed `vx`, or `None` when P is not positive definite (parameters that
 /// `Params::validate` refuses).
 ///

@@ -7,10 +7,10 @@ pub mod nonlinear;
 pub mod params;
 pub mod step;
 
-use nalgebra::SVector;
+use nalgebra::{SVector, Vector4};
 
 pub use jacobian::Gradient;
-pub use linear::{continuous_system, continuous_system_speed_slope, mass_matrix, ContinuousSystem};
+pub use linear::{continuous_system, continuous_system_speed_slope, mass_matrix, torque_input, ContinuousSystem};
 pub use params::Params;
 pub use step::{DiscreteSystem, PoseHold};
 
@@ -62,6 +62,11 @@ pub struct Chassis {
     pose_hold: Option<(f64, f64, PoseHold)>,
     /// [psi, sin psi, cos psi] at the end of the last pose step.
     pose_trig: [f64; 3],
+    /// The actuator torque between body and pack [N m], held like the inputs: the torque the
+    /// actuator applies, after its limit (see `Params::applied_pack_torque`).
+    pack_torque: f64,
+    /// T of dx/dt = A x + B delta + T tau (`linear::torque_input`), for the parameters.
+    torque_column: Option<Vector4<f64>>,
 }
 
 impl Chassis {
@@ -75,6 +80,49 @@ impl Chassis {
             speed_slope: None,
             pose_hold: None,
             pose_trig: [f64::NAN; 3],
+            pack_torque: 0.0,
+            torque_column: None,
+        }
+    }
+
+    /// The torque the actuator applies from now on, held until set again [N m], positive
+    /// turning the pack to the left (+z) relative to the body; the body takes the reaction.
+    /// It must already be within the limit (the caller clips, see
+    /// `Params::applied_pack_torque`); a locked pack ignores it.
+    pub fn set_pack_torque(&mut self, tau: f64) {
+        self.pack_torque = tau;
+    }
+
+    pub fn pack_torque(&self) -> f64 {
+        self.pack_torque
+    }
+
+    /// T of dx/dt = A x + B delta + T tau, from the cache while the parameters hold.
+    pub fn torque_column(&mut self) -> Result<Vector4<f64>, ModelError> {
+        if let Some(t) = self.torque_column {
+            return Ok(t);
+        }
+        let t = linear::torque_input(&self.params).ok_or(ModelError::SingularMassMatrix)?;
+        self.torque_column = Some(t);
+        Ok(t)
+    }
+
+    /// The torque's share of dx/dt: T tau, exactly zero (and not computed) without torque.
+    fn torque_rate(&mut self) -> Result<Option<Vector4<f64>>, ModelError> {
+        if self.pack_torque == 0.0 {
+            return Ok(None);
+        }
+        Ok(Some(self.torque_column()? * self.pack_torque))
+    }
+
+    /// Mechanical power of the actuator, tau r_b [W]: positive while it drives the pack,
+    /// negative while the pack drives it. The body's rate does not enter: the reaction on the
+    /// body turns with the body, so the couple's power is tau (r + r_b) - tau r.
+    pub fn pack_actuator_power(&self) -> f64 {
+        if self.params.pack_locked {
+            0.0
+        } else {
+            self.pack_torque * self.x[RB]
         }
     }
 
@@ -89,6 +137,7 @@ impl Chassis {
         self.discrete = None;
         self.speed_slope = None;
         self.pose_hold = None;
+        self.torque_column = None;
     }
 
     pub fn state(&self) -> &State {
@@ -130,8 +179,10 @@ impl Chassis {
     /// dx/dt with the given inputs.
     pub fn derivatives(&mut self, inputs: Inputs) -> Result<State, ModelError> {
         let x = self.x;
+        let torque = self.torque_rate()?;
         let sys = self.system(inputs.vx)?;
-        Ok(sys.a * x + sys.b * inputs.delta)
+        let dx = sys.a * x + sys.b * inputs.delta;
+        Ok(torque.map_or(dx, |t| dx + t))
     }
 
     /// Advances the state by `h` with the inputs held (exact zero-order hold).
@@ -142,7 +193,7 @@ impl Chassis {
             self.rebuild_discrete(inputs.vx, h)?;
         }
         let d = &self.discrete.as_ref().expect("filled above").2;
-        self.x = d.apply(&self.x, inputs.delta);
+        self.x = d.apply_with_torque(&self.x, inputs.delta, self.pack_torque);
         Ok(())
     }
 
@@ -151,8 +202,9 @@ impl Chassis {
     #[cold]
     #[inline(never)]
     fn rebuild_discrete(&mut self, vx: f64, h: f64) -> Result<(), ModelError> {
+        let t = self.torque_column()?;
         let sys = *self.system(vx)?;
-        self.discrete = Some((vx, h, DiscreteSystem::zero_order_hold(&sys, h)));
+        self.discrete = Some((vx, h, DiscreteSystem::zero_order_hold_with_torque(&sys, &t, h)));
         Ok(())
     }
 
@@ -166,15 +218,16 @@ impl Chassis {
             self.rebuild_pose_hold(inputs.vx, h)?;
         }
         let hold = &self.pose_hold.as_ref().expect("filled above").2;
-        *pose = hold.advance(*pose, &mut self.pose_trig, &x0, &self.x, inputs, h);
+        *pose = hold.advance_with_torque(*pose, &mut self.pose_trig, &x0, &self.x, inputs, self.pack_torque, h);
         Ok(())
     }
 
     #[cold]
     #[inline(never)]
     fn rebuild_pose_hold(&mut self, vx: f64, h: f64) -> Result<(), ModelError> {
+        let t = self.torque_column()?;
         let sys = *self.system(vx)?;
-        self.pose_hold = Some((vx, h, PoseHold::new(&sys, h)));
+        self.pose_hold = Some((vx, h, PoseHold::with_torque(&sys, &t, h)));
         Ok(())
     }
 
@@ -203,8 +256,10 @@ impl Chassis {
     /// Lateral acceleration at O, ay = dvy/dt + vx r, with the inputs that hold now.
     pub fn lateral_acceleration(&mut self, inputs: Inputs) -> Result<f64, ModelError> {
         let x = self.x;
+        let torque = self.torque_rate()?;
         let sys = self.system(inputs.vx)?;
         let dvy = sys.a.row(VY).transpose().dot(&x) + sys.b[VY] * inputs.delta;
+        let dvy = torque.map_or(dvy, |t| dvy + t[VY]);
         Ok(dvy + inputs.vx * x[R])
     }
 

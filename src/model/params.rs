@@ -42,6 +42,8 @@ pub struct Params {
     pub vx_low: f64,
     /// Lateral acceleration beyond which linear tyres stop being credible [m/s2].
     pub ay_linear_max: f64,
+    /// The largest torque the pack's actuator applies; a larger command is clipped [N m].
+    pub pack_torque_max: f64,
 }
 
 impl Default for Params {
@@ -65,6 +67,10 @@ impl Default for Params {
             pack_locked: false,
             vx_low: 0.5,
             ay_linear_max: 4.0,
+            // 2.5 times the spring moment at the 8 deg stroke (Kb 8 deg = 200 N m) and above the 343 N m
+            // peak that issue 23's tracking law asked for at 100 km/h: a limit that a working law
+            // meets only in hard transients, and the controller's default (`torqueMax`).
+            pack_torque_max: 500.0,
         }
     }
 }
@@ -137,10 +143,28 @@ impl Params {
         problems.require(self.ay_linear_max > 0.0, &|| {
             format!("ayLinearMax = {} m/s2 must be positive", self.ay_linear_max)
         });
+        problems.require(self.pack_torque_max >= 0.0, &|| {
+            format!("packTorqueMax = {} N.m must not be negative", self.pack_torque_max)
+        });
         problems.into_result()
     }
 
-    fn named_reals(&self) -> [(&'static str, f64); 16] {
+    /// The torque the actuator applies for the command `tau` [N m], and whether the limit
+    /// clipped it. A locked pack cannot turn against the body, so the torque does nothing.
+    /// The command must be finite (the FMU refuses any other).
+    pub fn applied_pack_torque(&self, tau: f64) -> (f64, bool) {
+        if self.pack_locked {
+            return (0.0, false);
+        }
+        let max = self.pack_torque_max;
+        if tau.abs() > max {
+            (max.copysign(tau), true)
+        } else {
+            (tau, false)
+        }
+    }
+
+    fn named_reals(&self) -> [(&'static str, f64); 17] {
         [
             ("m", self.m),
             ("mb", self.mb),
@@ -158,6 +182,7 @@ impl Params {
             ("packStrokeMax", self.pack_stroke_max),
             ("vxLow", self.vx_low),
             ("ayLinearMax", self.ay_linear_max),
+            ("packTorqueMax", self.pack_torque_max),
         ]
     }
 }

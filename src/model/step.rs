@@ -1,5 +1,6 @@
 //! Exact zero-order-hold discretisation: inputs are constant over a communication step, so
-//! x(t + h) = Ad x(t) + Bd delta with [Ad Bd; 0 1] = exp([A B; 0 0] h).
+//! x(t + h) = Ad x(t) + Bd delta + Td tau with [Ad Bd; 0 1] = exp([A B; 0 0] h) and
+//! [Ad Td; 0 1] = exp([A T; 0 0] h) for the pack's actuator torque tau.
 
 use nalgebra::{Matrix4, Matrix5, Matrix6, Vector4};
 
@@ -11,20 +12,49 @@ use super::Inputs;
 pub struct DiscreteSystem {
     pub ad: Matrix4<f64>,
     pub bd: Vector4<f64>,
+    /// The held actuator torque's column; zero from `zero_order_hold`.
+    pub td: Vector4<f64>,
+}
+
+/// [Ad Bd] = the first four rows of exp([A b; 0 0] h).
+fn hold_column(a: &Matrix4<f64>, b: &Vector4<f64>, h: f64) -> (Matrix4<f64>, Vector4<f64>) {
+    let mut aug = Matrix5::zeros();
+    aug.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * h));
+    aug.fixed_view_mut::<4, 1>(0, 4).copy_from(&(b * h));
+    let e = aug.exp();
+    (e.fixed_view::<4, 4>(0, 0).into(), e.fixed_view::<4, 1>(0, 4).into())
 }
 
 impl DiscreteSystem {
     /// Discretises `sys` over `h` through the matrix exponential of the augmented system.
     pub fn zero_order_hold(sys: &ContinuousSystem, h: f64) -> Self {
-        let mut aug = Matrix5::zeros();
-        aug.fixed_view_mut::<4, 4>(0, 0).copy_from(&(sys.a * h));
-        aug.fixed_view_mut::<4, 1>(0, 4).copy_from(&(sys.b * h));
-        let e = aug.exp();
-        DiscreteSystem { ad: e.fixed_view::<4, 4>(0, 0).into(), bd: e.fixed_view::<4, 1>(0, 4).into() }
+        let (ad, bd) = hold_column(&sys.a, &sys.b, h);
+        DiscreteSystem { ad, bd, td: Vector4::zeros() }
+    }
+
+    /// As `zero_order_hold`, with the torque column `t` (dx/dt = A x + B delta + t tau). Td
+    /// comes from an exponential of its own rather than one 6 x 6 one with both columns: its
+    /// norm would change the exponential's scaling and with it the last bits of Ad and Bd, and
+    /// a run without torque must stay bit-identical to one of the chassis without actuator.
+    pub fn zero_order_hold_with_torque(sys: &ContinuousSystem, t: &Vector4<f64>, h: f64) -> Self {
+        let held = Self::zero_order_hold(sys, h);
+        let td = if t.iter().all(|&v| v == 0.0) { Vector4::zeros() } else { hold_column(&sys.a, t, h).1 };
+        DiscreteSystem { td, ..held }
     }
 
     pub fn apply(&self, x: &Vector4<f64>, delta: f64) -> Vector4<f64> {
         self.ad * x + self.bd * delta
+    }
+
+    /// The step with the torque `tau` held too; exactly `apply` when tau = 0.
+    #[inline]
+    pub fn apply_with_torque(&self, x: &Vector4<f64>, delta: f64, tau: f64) -> Vector4<f64> {
+        let next = self.apply(x, delta);
+        if tau == 0.0 {
+            next
+        } else {
+            next + self.td * tau
+        }
     }
 }
 
@@ -43,25 +73,43 @@ pub struct PoseHold {
     bd_half: Vector4<f64>,
     /// The integral of r over [0, tau] is heading.dot(x(0)) + heading_delta delta; tau = h, h/2.
     heading: [(Vector4<f64>, f64); 2],
+    /// The actuator torque's share: x(h/2) gains td_half tau, the integrals of r over h and
+    /// h/2 gain heading_torque[0] tau and heading_torque[1] tau.
+    td_half: Vector4<f64>,
+    heading_torque: [f64; 2],
+}
+
+/// exp of z = [x, u, integral of r] with dz/dt = [A x + b u, 0, r] over `tau`.
+fn heading_hold(a: &Matrix4<f64>, b: &Vector4<f64>, tau: f64) -> Matrix6<f64> {
+    let mut aug = Matrix6::zeros();
+    aug.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * tau));
+    aug.fixed_view_mut::<4, 1>(0, 4).copy_from(&(b * tau));
+    aug[(5, R)] = tau;
+    aug.exp()
 }
 
 impl PoseHold {
     pub fn new(sys: &ContinuousSystem, h: f64) -> Self {
-        // z = [x, delta, integral of r]: dz/dt = [A x + B delta, 0, r].
-        let hold = |tau: f64| {
-            let mut aug = Matrix6::zeros();
-            aug.fixed_view_mut::<4, 4>(0, 0).copy_from(&(sys.a * tau));
-            aug.fixed_view_mut::<4, 1>(0, 4).copy_from(&(sys.b * tau));
-            aug[(5, R)] = tau;
-            aug.exp()
-        };
-        let (full, half) = (hold(h), hold(0.5 * h));
+        let (full, half) = (heading_hold(&sys.a, &sys.b, h), heading_hold(&sys.a, &sys.b, 0.5 * h));
         let heading = |e: &Matrix6<f64>| (Vector4::new(e[(5, 0)], e[(5, 1)], e[(5, 2)], e[(5, 3)]), e[(5, 4)]);
         PoseHold {
             ad_half: half.fixed_view::<4, 4>(0, 0).into(),
             bd_half: half.fixed_view::<4, 1>(0, 4).into(),
             heading: [heading(&full), heading(&half)],
+            td_half: Vector4::zeros(),
+            heading_torque: [0.0; 2],
         }
+    }
+
+    /// As `new`, with the torque column `t`, from exponentials of their own (see
+    /// `DiscreteSystem::zero_order_hold_with_torque`).
+    pub fn with_torque(sys: &ContinuousSystem, t: &Vector4<f64>, h: f64) -> Self {
+        let hold = Self::new(sys, h);
+        if t.iter().all(|&v| v == 0.0) {
+            return hold;
+        }
+        let (full, half) = (heading_hold(&sys.a, t, h), heading_hold(&sys.a, t, 0.5 * h));
+        PoseHold { td_half: half.fixed_view::<4, 1>(0, 4).into(), heading_torque: [full[(5, 4)], half[(5, 4)]], ..hold }
     }
 
     /// The pose [X, Y, psi] after the step from `x0` to `x1` (the exact end state) with `inputs`.
@@ -77,9 +125,34 @@ impl PoseHold {
         inputs: Inputs,
         h: f64,
     ) -> [f64; 3] {
+        self.advance_with_torque(pose, trig, x0, x1, inputs, 0.0, h)
+    }
+
+    /// `advance` with the actuator torque `tau` held over the step too; exactly `advance`
+    /// when tau = 0.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn advance_with_torque(
+        &self,
+        pose: [f64; 3],
+        trig: &mut [f64; 3],
+        x0: &Vector4<f64>,
+        x1: &Vector4<f64>,
+        inputs: Inputs,
+        tau: f64,
+        h: f64,
+    ) -> [f64; 3] {
         let Inputs { delta, vx } = inputs;
-        let turned = |(row, d): &(Vector4<f64>, f64)| row.dot(x0) + d * delta;
-        let (half, full) = (turned(&self.heading[1]), turned(&self.heading[0]));
+        let turned = |(row, d): &(Vector4<f64>, f64), torque: f64| {
+            let r = row.dot(x0) + d * delta;
+            if tau == 0.0 {
+                r
+            } else {
+                r + torque * tau
+            }
+        };
+        let (half, full) =
+            (turned(&self.heading[1], self.heading_torque[1]), turned(&self.heading[0], self.heading_torque[0]));
         if trig[0] != pose[2] {
             let (s, c) = pose[2].sin_cos();
             *trig = [pose[2], s, c];
@@ -92,6 +165,7 @@ impl PoseHold {
         let (sm, cm) = rotated(half);
         let (s1, c1) = rotated(full);
         let mid = self.ad_half * x0 + self.bd_half * delta;
+        let mid = if tau == 0.0 { mid } else { mid + self.td_half * tau };
         // dX/dt = vx cos psi - vy sin psi, dY/dt = vx sin psi + vy cos psi (as pose_rate).
         let rate = |vy: f64, s: f64, c: f64| [vx * c - vy * s, vx * s + vy * c];
         let (r0, rm, r1) = (rate(x0[VY], s0, c0), rate(mid[VY], sm, cm), rate(x1[VY], s1, c1));

@@ -160,3 +160,132 @@ fn parameter_change_rebuilds_the_cached_matrices() {
     c.step(inputs, 0.01).unwrap();
     assert_ne!(before, *c.state());
 }
+
+/// The linear model's matrices written out from model-spec section 3, independently of
+/// `linear.rs`, with the actuator's column T = [0, 0, 1, 0]^T: dx/dt = P^-1 (Q x + R delta + T tau).
+fn spec_rates(p: &Params, vx: f64) -> (nalgebra::Matrix4<f64>, nalgebra::Vector4<f64>, nalgebra::Vector4<f64>) {
+    use nalgebra::{Matrix4, Vector4};
+    let (m, mb, iz, izb, a, b, cf, cr, e1, e2) = (p.m, p.mb, p.iz, p.izb, p.a, p.b, p.caf, p.car, p.e1, p.e2);
+    let e = e1 + e2;
+    #[rustfmt::skip]
+    let pm = Matrix4::new(
+        m, mb * e, mb * e2, 0.0,
+        mb * e, iz + mb * e * e, izb + mb * e * e2, 0.0,
+        mb * e2, izb + mb * e * e2, izb + mb * e2 * e2, 0.0,
+        0.0, 0.0, 0.0, 1.0,
+    );
+    #[rustfmt::skip]
+    let q = Matrix4::new(
+        -(cf + cr) / vx, -(a * cf - b * cr) / vx - m * vx, 0.0, 0.0,
+        -(a * cf - b * cr) / vx, -(a * a * cf + b * b * cr) / vx - mb * e * vx, 0.0, 0.0,
+        0.0, -mb * e2 * vx, -p.cb, -p.kb,
+        0.0, 0.0, 1.0, 0.0,
+    );
+    let inv = pm.try_inverse().unwrap();
+    (inv * q, inv * Vector4::new(cf, a * cf, 0.0, 0.0), inv * Vector4::new(0.0, 0.0, 1.0, 0.0))
+}
+
+#[test]
+fn a_constant_pack_torque_settles_the_pack_at_tau_over_kb_and_leaves_the_body_straight() {
+    // Steady state of P dx/dt = Q x + T tau with delta = 0: Q x = -T tau. The rows of vy and r
+    // hold only vy and r (Q has no pack columns there) and are regular, so vy = r = 0; the
+    // kinematic row gives r_b = 0; the pack row, -Kb psi_b + tau = 0, gives psi_b = tau / Kb:
+    // the spring takes the torque and the body, which only feels the internal couple, goes
+    // straight. The same for any e1, e2 and speed.
+    for p in [Params::default(), Params { e1: 0.2, e2: -0.07, ..Params::default() }] {
+        for vx in [10.0, 100.0 * KMH] {
+            let tau = 120.0;
+            let (a, _, t) = spec_rates(&p, vx);
+            let solved = a.lu().solve(&(-t * tau)).unwrap();
+            assert!((solved[3] - tau / p.kb).abs() < 1e-12 * tau / p.kb, "{solved}");
+            let mut c = Chassis::new(p);
+            c.set_pack_torque(tau);
+            c.step(Inputs { delta: 0.0, vx }, 200.0).unwrap();
+            let x = c.state();
+            assert!((x[3] / (tau / p.kb) - 1.0).abs() < 1e-10, "psi_b {} vs {}", x[3], tau / p.kb);
+            for i in 0..3 {
+                assert!(x[i].abs() < 1e-12 && solved[i].abs() < 1e-12, "state {i}: {} / {}", x[i], solved[i]);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_torque_step_is_the_exact_solution_of_the_ode() {
+    // The ZOH step with torque against a fine classical RK4 of the specification's ODE.
+    let p = Params { e1: 0.2, e2: -0.07, ..Params::default() };
+    let (vx, delta, tau) = (25.0, 0.01, -180.0);
+    let (a, b, t) = spec_rates(&p, vx);
+    let f = |x: &State| a * x + b * delta + t * tau;
+    let x0 = State::new(0.1, -0.05, 0.2, 0.01);
+    let (fine, n) = (1e-5, 50_000);
+    let mut x = x0;
+    for _ in 0..n {
+        let k1 = f(&x);
+        let k2 = f(&(x + k1 * (fine / 2.0)));
+        let k3 = f(&(x + k2 * (fine / 2.0)));
+        let k4 = f(&(x + k3 * fine));
+        x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (fine / 6.0);
+    }
+    let mut c = Chassis::new(p);
+    c.set_state(x0);
+    c.set_pack_torque(tau);
+    for _ in 0..10 {
+        c.step(Inputs { delta, vx }, 0.05).unwrap();
+    }
+    let err = (c.state() - x).amax();
+    assert!(err < 1e-10 * x.amax(), "ZOH {} vs RK4 {x}: {err:e}", c.state());
+    // And the derivatives are the ODE's.
+    let d = c.derivatives(Inputs { delta, vx }).unwrap();
+    assert!((d - f(c.state())).amax() < 1e-9 * d.amax());
+}
+
+#[test]
+fn without_torque_every_step_is_bit_identical() {
+    let input_at = |k: usize| Inputs { delta: 0.02 * ((k / 7) as f64).sin(), vx: 20.0 + (k % 5) as f64 };
+    for p in [Params::default(), Params { e1: 0.2, e2: -0.07, ..Params::default() }] {
+        let (mut plain, mut zero) = (Chassis::new(p), Chassis::new(p));
+        let (mut pose_a, mut pose_b) = ([0.0; 3], [0.0; 3]);
+        for k in 0..200 {
+            zero.set_pack_torque(0.0);
+            plain.step_with_pose(input_at(k), 0.01, &mut pose_a).unwrap();
+            zero.step_with_pose(input_at(k), 0.01, &mut pose_b).unwrap();
+            let bits = |c: &Chassis| c.state().map(f64::to_bits);
+            assert_eq!(bits(&plain), bits(&zero));
+            assert_eq!(pose_a.map(f64::to_bits), pose_b.map(f64::to_bits));
+            let (ay_a, ay_b) =
+                (plain.lateral_acceleration(input_at(k)).unwrap(), zero.lateral_acceleration(input_at(k)).unwrap());
+            assert_eq!(ay_a.to_bits(), ay_b.to_bits());
+        }
+    }
+}
+
+#[test]
+fn a_torque_on_a_locked_pack_does_nothing() {
+    let p = Params { pack_locked: true, ..Params::default() };
+    assert_eq!(p.applied_pack_torque(300.0), (0.0, false));
+    let free = Params::default();
+    assert_eq!(free.applied_pack_torque(300.0), (300.0, false));
+    assert_eq!(free.applied_pack_torque(-800.0), (-500.0, true));
+}
+
+#[test]
+fn the_pose_step_with_torque_matches_fine_steps() {
+    // The heading's torque row: 20 steps of 10 ms land where 200 of 1 ms land (the heading is
+    // exact, the position Simpson's rule of order h^4).
+    let p = Params::default();
+    let inputs = Inputs { delta: 0.0, vx: 20.0 };
+    let (mut coarse, mut fine) = (Chassis::new(p), Chassis::new(p));
+    coarse.set_pack_torque(250.0);
+    fine.set_pack_torque(250.0);
+    let (mut pc, mut pf) = ([0.0; 3], [0.0; 3]);
+    for _ in 0..20 {
+        coarse.step_with_pose(inputs, 1e-2, &mut pc).unwrap();
+    }
+    for _ in 0..200 {
+        fine.step_with_pose(inputs, 1e-3, &mut pf).unwrap();
+    }
+    assert!(pc[2].abs() > 1e-5, "the body turns against the pack: {}", pc[2]);
+    assert!((pc[2] - pf[2]).abs() < 1e-12 * pc[2].abs().max(1e-3), "{} vs {}", pc[2], pf[2]);
+    assert!((pc[1] - pf[1]).abs() < 1e-9, "{} vs {}", pc[1], pf[1]);
+}

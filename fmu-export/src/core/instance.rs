@@ -438,6 +438,7 @@ impl<M: FmuModel, S: LogSink> Instance<M, S> {
     /// Whether the importer must enter Event Mode: a step event when a discrete output
     /// (a validity flag) would change.
     pub fn completed_integrator_step(&mut self) -> FmuResult<bool> {
+        self.model.integrator_step_completed(self.time);
         Ok(self.model.discrete_update_pending(self.time))
     }
 

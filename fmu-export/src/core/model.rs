@@ -146,6 +146,10 @@ pub trait FmuModel: Clone + 'static {
 
     /// Model Exchange: updates the discrete outputs at an event at `time`.
     fn update_discrete(&mut self, _time: f64, _notify: &mut dyn FnMut(Notice)) {}
+    /// Model Exchange: the importer has completed an integrator step at `time` with the
+    /// accepted state set; for what a model accumulates over accepted steps rather than carries
+    /// as a continuous state. Called before `discrete_update_pending`.
+    fn integrator_step_completed(&mut self, _time: f64) {}
 
     /// Whether `do_step` reports its internal steps (`Notice::InternalStep`): FMI 3.0's
     /// providesIntermediateUpdate.

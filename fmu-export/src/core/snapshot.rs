@@ -1,6 +1,6 @@
 //! FMU snapshots (what fmi2GetFMUstate hands out) and their serialized form.
 //!
-//! Serialized layout, little endian, version 3:
+//! Serialized layout, little endian, version 4:
 //! magic "FMI2STAT" | version u16 | hash of the GUID u64 | phase u8 | time f64 |
 //! start time f64 | has stop time u8 | stop time f64 |
 //! count u32 | each settable variable in table order: carrier u8 and value |
@@ -25,10 +25,11 @@ use crate::core::table::{check_range, Carrier, Table, Type, Value};
 use crate::core::time::time_tolerance;
 
 const MAGIC: &[u8; 8] = b"FMI2STAT";
-/// 3: the chassis's internal state carries its integrator's tolerance. A model's internal
+/// 4: the chassis's internal state carries its integrator's tolerance and its pack actuator's
+/// limit flag, locked-pack warning and energies. A model's internal
 /// state has no version of its own, so a change of any model's layout is a new format, and
 /// the blobs of the earlier one are refused with the version in the reason.
-pub const FORMAT_VERSION: u16 = 3;
+pub const FORMAT_VERSION: u16 = 4;
 
 /// Everything needed to put an instance back where it was.
 #[derive(Debug, Clone)]

@@ -64,15 +64,22 @@ pub(super) struct Held<T> {
     sin_delta: T,
     cos_delta: T,
     inverse_mu: T,
+    /// The actuator torque between body and pack, as applied (after its limit) [N m].
+    pack_torque: T,
 }
 
 impl<T: Scalar> Held<T> {
     pub(super) fn new(inputs: InputsOf<T>) -> Self {
+        Self::with_torque(inputs, T::cst(0.0))
+    }
+
+    pub(super) fn with_torque(inputs: InputsOf<T>, pack_torque: T) -> Self {
         Held {
             inputs,
             sin_delta: inputs.delta.sin(),
             cos_delta: inputs.delta.cos(),
             inverse_mu: T::cst(1.0) / inputs.mu,
+            pack_torque,
         }
     }
 }
@@ -361,7 +368,11 @@ impl NonlinearModel {
         let yaw = front_lateral * p.a - rear * p.b;
 
         let pack_moment = if p.pack_locked { zero } else { psi_b * p.kb + r_b * p.cb + self.stop_moment(psi_b, r_b) };
-        let accelerations = self.accelerations(u.vx, vy, r, r_b, psi_b, lateral, yaw, -pack_moment);
+        // The actuator's couple is the generalised force tau of psi_b alone, for any e1, e2
+        // (see `linear::torque_input`). pack_moment - 0.0 is pack_moment bit for bit (-0.0
+        // included), so a run without torque is the chassis without actuator exactly.
+        let accelerations =
+            self.accelerations(u.vx, vy, r, r_b, psi_b, lateral, yaw, -(pack_moment - held.pack_torque));
         Core { loads, forces: [front, rear], lateral, pack_moment, r_b, psi_b, accelerations }
     }
 
@@ -407,7 +418,12 @@ impl NonlinearModel {
 
     /// dx/dt and the outputs at (x, u), in one pass that shares the tyre forces.
     pub fn evaluate<T: Scalar>(&self, x: &[T; NX], u: &InputsOf<T>) -> ([T; NX], Outputs<T>) {
-        let held = Held::new(*u);
+        self.evaluate_with_torque(x, u, T::cst(0.0))
+    }
+
+    /// `evaluate` with the actuator torque `tau` [N m] between body and pack, as applied.
+    pub fn evaluate_with_torque<T: Scalar>(&self, x: &[T; NX], u: &InputsOf<T>, tau: T) -> ([T; NX], Outputs<T>) {
+        let held = Held::with_torque(*u, tau);
         let core = self.core(x, &held);
         (self.derivatives_from(x, &held, &core), self.outputs_from(x, &held, &core))
     }
@@ -415,7 +431,13 @@ impl NonlinearModel {
     /// dx/dt at (x, u) in f64.
     #[inline]
     pub fn derivatives(&self, x: &NonlinearState, u: &NonlinearInputs) -> NonlinearState {
-        self.derivatives_held(x, &Held::new(InputsOf::from(*u)))
+        self.derivatives_with_torque(x, u, 0.0)
+    }
+
+    /// dx/dt at (x, u) with the actuator torque `tau` [N m] as applied.
+    #[inline]
+    pub fn derivatives_with_torque(&self, x: &NonlinearState, u: &NonlinearInputs, tau: f64) -> NonlinearState {
+        self.derivatives_held(x, &Held::with_torque(InputsOf::from(*u), tau))
     }
 
     /// dx/dt with the trigonometry of the held steer done once per step.
@@ -428,7 +450,12 @@ impl NonlinearModel {
 
     /// The outputs at (x, u) in f64.
     pub fn outputs(&self, x: &NonlinearState, u: &NonlinearInputs) -> Outputs<f64> {
-        let held = Held::new(InputsOf::from(*u));
+        self.outputs_with_torque(x, u, 0.0)
+    }
+
+    /// The outputs at (x, u) with the actuator torque `tau` [N m] as applied.
+    pub fn outputs_with_torque(&self, x: &NonlinearState, u: &NonlinearInputs, tau: f64) -> Outputs<f64> {
+        let held = Held::with_torque(InputsOf::from(*u), tau);
         let xa = to_array(x);
         let core = self.core(&xa, &held);
         self.outputs_from(&xa, &held, &core)

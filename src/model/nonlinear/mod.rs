@@ -104,6 +104,7 @@ fn nominal_scales() -> NonlinearState {
 struct HeldInputs<'a> {
     model: &'a NonlinearModel,
     inputs: NonlinearInputs,
+    pack_torque: f64,
     held: dynamics::Held<f64>,
     on_accept: &'a dyn Fn(f64),
 }
@@ -111,7 +112,7 @@ struct HeldInputs<'a> {
 impl OdeSystem<NX> for HeldInputs<'_> {
     #[inline]
     fn key(&self) -> [f64; 4] {
-        [self.inputs.delta, self.inputs.vx, self.inputs.mu, 0.0]
+        [self.inputs.delta, self.inputs.vx, self.inputs.mu, self.pack_torque]
     }
 
     #[inline]
@@ -137,6 +138,8 @@ pub struct NonlinearChassis {
     model: NonlinearModel,
     x: NonlinearState,
     integrator: Dopri5<NX>,
+    /// The actuator torque between body and pack, as applied, held like the inputs [N m].
+    pack_torque: f64,
 }
 
 impl NonlinearChassis {
@@ -149,6 +152,7 @@ impl NonlinearChassis {
             model: NonlinearModel::new(params, nl)?,
             x: NonlinearModel::straight_running([0.0; 3]),
             integrator: Dopri5::new(tolerance, nominal_scales()),
+            pack_torque: 0.0,
         })
     }
 
@@ -174,6 +178,16 @@ impl NonlinearChassis {
         self.x = x;
     }
 
+    /// The torque the actuator applies from now on [N m], positive turning the pack to the
+    /// left relative to the body, already within its limit; a locked pack ignores it.
+    pub fn set_pack_torque(&mut self, tau: f64) {
+        self.pack_torque = tau;
+    }
+
+    pub fn pack_torque(&self) -> f64 {
+        self.pack_torque
+    }
+
     pub fn integrator(&self) -> &Dopri5<NX> {
         &self.integrator
     }
@@ -196,8 +210,8 @@ impl NonlinearChassis {
         on_accept: &dyn Fn(f64),
     ) -> Result<(), NonlinearError> {
         NonlinearModel::check_inputs(&inputs)?;
-        let held = dynamics::Held::new(InputsOf::from(inputs));
-        let sys = HeldInputs { model: &self.model, inputs, held, on_accept };
+        let held = dynamics::Held::with_torque(InputsOf::from(inputs), self.pack_torque);
+        let sys = HeldInputs { model: &self.model, inputs, pack_torque: self.pack_torque, held, on_accept };
         // A failed step leaves the state as it was; the step-size controller's memory too, so
         // that a retry computes what it would have without the failed attempt.
         let history = self.integrator.step_size_history();
@@ -208,11 +222,11 @@ impl NonlinearChassis {
     }
 
     pub fn derivatives(&self, inputs: NonlinearInputs) -> NonlinearState {
-        self.model.derivatives(&self.x, &inputs)
+        self.model.derivatives_with_torque(&self.x, &inputs, self.pack_torque)
     }
 
     pub fn outputs(&self, inputs: NonlinearInputs) -> Outputs<f64> {
-        self.model.outputs(&self.x, &inputs)
+        self.model.outputs_with_torque(&self.x, &inputs, self.pack_torque)
     }
 
     /// Zero at end-stop contact, see [`NonlinearModel::event_indicators`].
@@ -225,14 +239,25 @@ impl NonlinearChassis {
         self.model.jacobian(&self.x, &inputs)
     }
 
-    /// d(f, outputs) in the direction (dx, du) at the current state, exact.
+    /// d(f, outputs) in the direction (dx, du) at the current state and torque, exact.
     pub fn directional_derivative(
         &self,
         inputs: NonlinearInputs,
         dx: &NonlinearState,
         du: [f64; NU],
     ) -> ([Dual<1>; NX], Outputs<Dual<1>>) {
-        self.model.directional_derivative(&self.x, &inputs, dx, du)
+        self.directional_derivative_with_torque(inputs, dx, du, 0.0)
+    }
+
+    /// `directional_derivative` with `dtau` the direction of the applied actuator torque.
+    pub fn directional_derivative_with_torque(
+        &self,
+        inputs: NonlinearInputs,
+        dx: &NonlinearState,
+        du: [f64; NU],
+        dtau: f64,
+    ) -> ([Dual<1>; NX], Outputs<Dual<1>>) {
+        self.model.directional_derivative_with_torque(&self.x, &inputs, dx, du, (self.pack_torque, dtau))
     }
 }
 
@@ -260,13 +285,26 @@ impl NonlinearModel {
         dx: &NonlinearState,
         du: [f64; NU],
     ) -> ([Dual<1>; NX], Outputs<Dual<1>>) {
+        self.directional_derivative_with_torque(x, u, dx, du, (0.0, 0.0))
+    }
+
+    /// `directional_derivative` at the applied actuator torque `torque.0`, in the direction
+    /// `torque.1` of it.
+    pub fn directional_derivative_with_torque(
+        &self,
+        x: &NonlinearState,
+        u: &NonlinearInputs,
+        dx: &NonlinearState,
+        du: [f64; NU],
+        torque: (f64, f64),
+    ) -> ([Dual<1>; NX], Outputs<Dual<1>>) {
         let xd: [Dual<1>; NX] = std::array::from_fn(|i| Dual::seeded(x[i], [dx[i]]));
         let ud = InputsOf {
             delta: Dual::seeded(u.delta, [du[0]]),
             vx: Dual::seeded(u.vx, [du[1]]),
             mu: Dual::seeded(u.mu, [du[2]]),
         };
-        self.evaluate(&xd, &ud)
+        self.evaluate_with_torque(&xd, &ud, Dual::seeded(torque.0, [torque.1]))
     }
 }
 

@@ -581,3 +581,43 @@ fn the_table7_fit_is_valid_and_reaches_table3() {
         .fold(0.0, f64::max);
     assert!(best > 8.0 && best < TABLE7_FIT_ROAD_MU * G, "{best}");
 }
+
+#[test]
+fn the_pack_torque_is_the_generalised_force_of_the_pack_angle() {
+    // At the origin the torque's column of the nonlinear right-hand side is the linear model's
+    // P^-1 [0, 0, 1, 0]^T, offsets included; along a direction the dual derivative in the
+    // torque matches central differences; and with the torque at zero nothing moves a bit.
+    for p in [Params::default(), Params { e1: 0.2, e2: -0.07, ..Params::default() }] {
+        let model = NonlinearModel::new(p, NonlinearParams::default()).unwrap();
+        let u = inputs(0.0, 20.0, 1.0);
+        let zero = NonlinearState::zeros();
+        let h = 1.0;
+        let column = (model.derivatives_with_torque(&zero, &u, h) - model.derivatives_with_torque(&zero, &u, -h)) / 2.0;
+        let t = crate::model::torque_input(&p).unwrap();
+        for i in 0..4 {
+            assert!((column[i] - t[i]).abs() < 1e-12 * t.amax(), "T[{i}] {} vs {}", column[i], t[i]);
+        }
+        for i in 4..NX {
+            assert_eq!(column[i], 0.0, "state {i} does not feel the torque directly");
+        }
+    }
+    for (p, u, x) in derivative_cases() {
+        let model = NonlinearModel::new(p, NonlinearParams::default()).unwrap();
+        let tau = 140.0;
+        let (f, _) = model.directional_derivative_with_torque(&x, &u, &NonlinearState::zeros(), [0.0; NU], (tau, 1.0));
+        let h = 1e-3;
+        let numeric = (model.derivatives_with_torque(&x, &u, tau + h) - model.derivatives_with_torque(&x, &u, tau - h))
+            / (2.0 * h);
+        for i in 0..NX {
+            let scale = numeric[i].abs().max(1e-6);
+            assert!(
+                (f[i].eps[0] - numeric[i]).abs() < 1e-6 * scale,
+                "{u:?} df{i}/dtau: {} vs {}",
+                f[i].eps[0],
+                numeric[i]
+            );
+        }
+        let (with, without) = (model.derivatives_with_torque(&x, &u, 0.0), model.derivatives(&x, &u));
+        assert_eq!(with.map(f64::to_bits), without.map(f64::to_bits));
+    }
+}
