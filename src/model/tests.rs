@@ -234,6 +234,7 @@ fn the_torque_step_is_the_exact_solution_of_the_ode() {
         c.step(Inputs { delta, vx }, 0.05).unwrap();
     }
     let err = (c.state() - x).amax();
+    eprintln!("ZOH with torque vs RK4 at 10 us over 0.5 s: {err:.2e} of {:.3}", x.amax());
     assert!(err < 1e-10 * x.amax(), "ZOH {} vs RK4 {x}: {err:e}", c.state());
     // And the derivatives are the ODE's.
     let d = c.derivatives(Inputs { delta, vx }).unwrap();
@@ -288,4 +289,20 @@ fn the_pose_step_with_torque_matches_fine_steps() {
     assert!(pc[2].abs() > 1e-5, "the body turns against the pack: {}", pc[2]);
     assert!((pc[2] - pf[2]).abs() < 1e-12 * pc[2].abs().max(1e-3), "{} vs {}", pc[2], pf[2]);
     assert!((pc[1] - pf[1]).abs() < 1e-9, "{} vs {}", pc[1], pf[1]);
+}
+
+#[test]
+fn at_the_design_point_the_torque_turns_the_body_by_minus_tau_over_izv_and_the_pack_by_tau_over_izb() {
+    // e1 = e2 = 0: Iz dr/dt + Izb dr_b/dt = 0 (the couple is internal to body plus pack) and
+    // Izb (dr/dt + dr_b/dt) = tau, so dr/dt = -tau / Izv, dr_b/dt = tau Iz / (Izb Izv), and the
+    // pack's absolute yaw acceleration is tau / Izb; the lateral row does not feel it.
+    let p = Params::default();
+    let izv = p.iz - p.izb;
+    let t = torque_input(&p).unwrap();
+    let expected = [0.0, -1.0 / izv, p.iz / (p.izb * izv), 0.0];
+    for (i, e) in expected.iter().enumerate() {
+        assert!((t[i] - e).abs() < 1e-15 * p.iz / (p.izb * izv), "T[{i}] {} vs {e}", t[i]);
+    }
+    assert!((t[1] + t[2] - 1.0 / p.izb).abs() < 1e-15);
+    assert_eq!(torque_input(&Params { pack_locked: true, ..p }).unwrap(), nalgebra::Vector4::zeros());
 }
