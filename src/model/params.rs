@@ -67,9 +67,8 @@ impl Default for Params {
             pack_locked: false,
             vx_low: 0.5,
             ay_linear_max: 4.0,
-            // 2.5 times the spring moment at the 8 deg stroke (Kb 8 deg = 200 N m) and above the 343 N m
-            // peak that issue 23's tracking law asked for at 100 km/h: a limit that a working law
-            // meets only in hard transients, and the controller's default (`torqueMax`).
+            // 2.5 times the spring moment at the 8 deg stroke (Kb 8 deg = 200 N m): a limit that a
+            // yaw-rate tracking law at 100 km/h reaches only in hard transients.
             pack_torque_max: 500.0,
         }
     }
