@@ -58,15 +58,9 @@ fn check_against_differences(f: &Fmu, model_exchange: bool, unknowns: &[&str], k
         set_known(f, model_exchange, known, x0 - h);
         let down = read(f);
         set_known(f, model_exchange, known, x0);
-        for (i, unknown) in unknowns.iter().enumerate() {
-            let numeric = (up[i] - down[i]) / (2.0 * h);
-            let scale = exact[i].abs().max(numeric.abs()).max(1e-4);
-            assert!(
-                (exact[i] - numeric).abs() < 2e-5 * scale,
-                "{case}: d {unknown} / d {known}: exact {} vs central difference {numeric}",
-                exact[i]
-            );
-        }
+        assert_central_difference(&exact, (&up, &down, h), (2e-5, 1e-4), |i| {
+            format!("{case}: d {} / d {known}", unknowns[i])
+        });
         columns.push(exact);
     }
     // Directional means linear in the seed: J s is the sum of the columns, weighted.

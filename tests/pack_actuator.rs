@@ -188,15 +188,9 @@ fn directional_derivatives_in_the_torque_match_central_differences() {
             unknowns.iter().map(|n| f.real(n)).collect::<Vec<_>>()
         };
         let (up, down) = (read(tau + h), read(tau - h));
-        for (i, name) in unknowns.iter().enumerate() {
-            let numeric = (up[i] - down[i]) / (2.0 * h);
-            let scale = exact[i].abs().max(numeric.abs()).max(1e-6);
-            assert!(
-                (exact[i] - numeric).abs() < 1e-6 * scale,
-                "{nonlinear} {tau}: d {name}/d packTorque {} vs {numeric}",
-                exact[i]
-            );
-        }
+        assert_central_difference(&exact, (&up, &down, h), (1e-6, 1e-6), |i| {
+            format!("{nonlinear} {tau}: d {}/d packTorque", unknowns[i])
+        });
         let clipped = tau.abs() > 500.0;
         assert_eq!(exact[2] == 0.0, clipped, "the pack's acceleration feels the torque unless it is clipped");
     }

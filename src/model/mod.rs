@@ -218,7 +218,7 @@ impl Chassis {
             self.rebuild_pose_hold(inputs.vx, h)?;
         }
         let hold = &self.pose_hold.as_ref().expect("filled above").2;
-        *pose = hold.advance_with_torque(*pose, &mut self.pose_trig, &x0, &self.x, inputs, self.pack_torque, h);
+        *pose = hold.advance(*pose, &mut self.pose_trig, &x0, &self.x, inputs, self.pack_torque, h);
         Ok(())
     }
 

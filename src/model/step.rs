@@ -112,27 +112,13 @@ impl PoseHold {
         PoseHold { td_half: half.fixed_view::<4, 1>(0, 4).into(), heading_torque: [full[(5, 4)], half[(5, 4)]], ..hold }
     }
 
-    /// The pose [X, Y, psi] after the step from `x0` to `x1` (the exact end state) with `inputs`.
+    /// The pose [X, Y, psi] after the step from `x0` to `x1` (the exact end state) with `inputs`
+    /// and the actuator torque `tau` held over the step (tau = 0 costs nothing more).
     /// `trig` = [psi, sin psi, cos psi] of the last call's end, reused when the heading is
     /// still that one, so that a step costs no transcendental function in the usual case.
     #[inline]
-    pub fn advance(
-        &self,
-        pose: [f64; 3],
-        trig: &mut [f64; 3],
-        x0: &Vector4<f64>,
-        x1: &Vector4<f64>,
-        inputs: Inputs,
-        h: f64,
-    ) -> [f64; 3] {
-        self.advance_with_torque(pose, trig, x0, x1, inputs, 0.0, h)
-    }
-
-    /// `advance` with the actuator torque `tau` held over the step too; exactly `advance`
-    /// when tau = 0.
-    #[inline]
     #[allow(clippy::too_many_arguments)]
-    pub fn advance_with_torque(
+    pub fn advance(
         &self,
         pose: [f64; 3],
         trig: &mut [f64; 3],
@@ -221,7 +207,7 @@ mod tests {
         let mut pose = [0.0; 3];
         let mut trig = [f64::NAN; 3];
         for _ in 0..50 {
-            pose = hold.advance(pose, &mut trig, &x, &x, Inputs { delta: 0.0, vx }, h);
+            pose = hold.advance(pose, &mut trig, &x, &x, Inputs { delta: 0.0, vx }, 0.0, h);
         }
         let t = 50.0 * h;
         assert!((pose[2] - w * t).abs() < 1e-13, "{}", pose[2]);

@@ -36,3 +36,18 @@ pub fn fuzz_runner(cases: u32) -> (proptest::test_runner::TestRunner, u64) {
     let config = Config { cases, failure_persistence: None, max_shrink_iters: 10_000, ..Config::default() };
     (TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &bytes)), seed)
 }
+
+/// Asserts that each exact derivative equals the central difference (up - down) / (2 h) to
+/// `tolerance` of the larger of the two (or of `floor`, near zero); `what(i)` names row i.
+pub fn assert_central_difference(
+    exact: &[f64],
+    (up, down, h): (&[f64], &[f64], f64),
+    (tolerance, floor): (f64, f64),
+    what: impl Fn(usize) -> String,
+) {
+    for (i, &d) in exact.iter().enumerate() {
+        let numeric = (up[i] - down[i]) / (2.0 * h);
+        let scale = d.abs().max(numeric.abs()).max(floor);
+        assert!((d - numeric).abs() < tolerance * scale, "{}: exact {d} vs central difference {numeric}", what(i));
+    }
+}
