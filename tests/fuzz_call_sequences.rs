@@ -122,6 +122,8 @@ fn start_value(name: &str) -> Val {
         "delta" => 0.0,
         "vx" => 100.0 / 3.6,
         "mu" => 0.8331,
+        "packTorque" => 0.0,
+        "packTorqueMax" => 500.0,
         "dynamics" => return Val::Int(LINEAR),
         "x0" | "y0" | "yaw0" => 0.0,
         "cgHeight" => 0.5,
@@ -218,6 +220,7 @@ impl Shadow {
             && r("packStrokeMax") > 0.0
             && r("vxLow") > 0.0
             && r("ayLinearMax") > 0.0
+            && r("packTorqueMax") >= 0.0
             && (!self.nonlinear() || self.nonlinear_physical())
     }
 
@@ -253,11 +256,18 @@ impl Shadow {
 
     /// A vehicle whose motion cannot grow without bound: axles either side of O, understeer
     /// (b Car > a Caf, so K_us > 0 and the single-track model is stable at every speed, the
-    /// low-speed form included), the pack on its bearing over O (e1 = e2 = 0), a passive mount.
-    /// Anything else may be unstable, and a long step of an unstable vehicle overflows.
+    /// low-speed form included), the pack on its bearing over O (e1 = e2 = 0), a passive mount,
+    /// and an actuator torque that a spring and a damper hold (without them a constant torque
+    /// turns the pack without end). Anything else may be unstable, and a long step of an
+    /// unstable vehicle overflows.
     fn stable(&self) -> bool {
         let r = |n| self.real(n);
-        r("a") > 0.0 && r("b") > 0.0 && r("b") * r("Car") > r("a") * r("Caf") && r("e1") == 0.0 && r("e2") == 0.0
+        r("a") > 0.0
+            && r("b") > 0.0
+            && r("b") * r("Car") > r("a") * r("Caf")
+            && r("e1") == 0.0
+            && r("e2") == 0.0
+            && (r("packTorque") == 0.0 || (r("Kb") > 0.0 && r("Cb") > 0.0))
     }
 
     /// Values within a few decades of the paper's: the model must compute with them, so a
@@ -278,6 +288,8 @@ fn sane_value(name: &str, x: f64) -> bool {
     }
     match name {
         "delta" | "e1" | "e2" => x.abs() <= 10.0,
+        // A torque of the actuator's order: a few times its default limit.
+        "packTorque" => x.abs() <= 5e3,
         "vx" => (0.0..=1e3).contains(&x),
         // Where the car starts changes nothing in its dynamics.
         "x0" | "y0" | "yaw0" => x.abs() <= 1e6,
@@ -701,7 +713,7 @@ fn op() -> impl Strategy<Value = Op> {
 }
 
 // ------------------------------------------------------------------------------------------
-// The serialized-state layout as fmu-export/src/snapshot.rs documents it (format 3), decoded
+// The serialized-state layout as fmu-export/src/core/snapshot.rs documents it (format 4), decoded
 // independently, so the oracle knows whether bytes (forged ones included) describe a valid state.
 // ------------------------------------------------------------------------------------------
 
@@ -847,6 +859,34 @@ fn decode(bytes: &[u8], genuine_header: &[u8]) -> Option<Shadow> {
         return None;
     }
     at += 25;
+    // The actuator: its limit flag, whether a torque on a locked pack was warned of, a flag
+    // whether Model Exchange's energy point is set, the energies drawn and returned
+    // (integrals of a non-negative power) and the point (time, pack angle and rate, applied
+    // torque; all 0 without its flag). The torque is one the actuator applies: within
+    // packTorqueMax, 0 on a locked pack; the point is not after the state's time.
+    let (limited, warned, has_point) = (*body.get(at)?, *body.get(at + 1)?, *body.get(at + 2)?);
+    let mut actuator = [0.0; 6];
+    for (k, v) in actuator.iter_mut().enumerate() {
+        *v = f64::from_le_bytes(body.get(at + 3 + 8 * k..at + 11 + 8 * k)?.try_into().unwrap());
+    }
+    at += 3 + 8 * 6;
+    let [drawn, returned, point_t, point_psi, point_rate, point_tau] = actuator;
+    let locked_pack =
+        shadow.values[VARIABLES.iter().position(|v| v.name == "packLocked").unwrap()] == Some(Val::Bool(true));
+    if limited > 1
+        || warned > 1
+        || has_point > 1
+        || actuator.iter().any(|v| !v.is_finite())
+        || drawn < 0.0
+        || returned < 0.0
+        || point_tau.abs() > shadow.real("packTorqueMax")
+        || (locked_pack && (point_tau != 0.0 || limited == 1 || drawn != 0.0 || returned != 0.0))
+        || (has_point == 0 && [point_t, point_psi, point_rate, point_tau] != [0.0; 4])
+        || (has_point == 1 && point_t > time)
+        || (before_start && (limited == 1 || warned == 1 || has_point == 1 || drawn != 0.0 || returned != 0.0))
+    {
+        return None;
+    }
     // The fixed mode fields rule out: an integrator history in the linear mode (it never
     // integrates), linearRangeExceeded in the nonlinear mode (never raised there), a locked
     // pack beyond its stroke. Before initialization ends nothing has moved: the state is at
