@@ -61,6 +61,13 @@ CONTRACT = {
     "y": ("output", None, "Real", (0, 1, 0)),
     "yaw": ("output", None, "Real", (0, 0, 0)),
     "dynamics": ("parameter", "fixed", "Enumeration", None),
+    # The pack's actuator: a torque input, its limit, the flag, mechanical power and energy.
+    "packTorque": ("input", None, "Real", (1, 2, -2)),
+    "packTorqueMax": ("parameter", "tunable", "Real", (1, 2, -2)),
+    "packTorqueLimited": ("output", "discrete", "Boolean", None),
+    "packActuatorPower": ("output", None, "Real", (1, 2, -3)),
+    "packEnergyDrawn": ("output", None, "Real", (1, 2, -2)),
+    "packEnergyReturned": ("output", None, "Real", (1, 2, -2)),
 }
 
 
