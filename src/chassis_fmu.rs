@@ -1033,7 +1033,9 @@ impl FmuModel for ChassisFmu {
             .into());
         }
         let (max, locked) = (self.chassis.params().pack_torque_max, self.chassis.params().pack_locked);
-        if point.tau.abs() > max || (locked && point.tau != 0.0) {
+        // Without its flag the point is all zero (below), whatever limit an instance not yet
+        // initialized holds.
+        if has_point && (point.tau.abs() > max || (locked && point.tau != 0.0)) {
             return Err(format!("the actuator point's torque {} N.m is not one the actuator applies", point.tau).into());
         }
         if !has_point && point != (ActuatorPoint { t: 0.0, psi_b: 0.0, r_b: 0.0, tau: 0.0 }) {
@@ -1083,12 +1085,9 @@ impl FmuModel for ChassisFmu {
         Ok(())
     }
 
-    fn check_restored(&self, time: f64, before_start: bool) -> FmuResult {
-        if let Some(p) = self.energy_point.filter(|p| p.t > time) {
-            return Err(
-                format!("the actuator's last point, t = {} s, is after the snapshot's time {time} s", p.t).into()
-            );
-        }
+    fn check_restored(&self, _time: f64, before_start: bool) -> FmuResult {
+        // The actuator's last point may lie after the snapshot's time: Model Exchange's
+        // fmi2SetTime and fmi3SetTime may set any time, an earlier one included.
         if !before_start {
             return Ok(());
         }

@@ -193,7 +193,9 @@ fn the_actuator_fields_are_ones_a_run_could_leave() {
         let with_point = forge(&b, at(POINT_TIME), &le(0.1));
         assert_accepted(&f, &with_point, "a point at 0.1 s");
         assert_refused(&f, held, &forge(&with_point, at(POINT_TORQUE), &le(600.0)), "not one the actuator applies");
-        assert_refused(&f, held, &forge(&with_point, at(POINT_TIME), &le(1.0)), "after the snapshot's time");
+        // Model Exchange's fmi2SetTime may go back in time, so a point after the snapshot's
+        // time is one a run can leave.
+        assert_accepted(&f, &forge(&with_point, at(POINT_TIME), &le(1.0)), "a point after the snapshot's time");
     }
     // A locked pack never limits, draws nor returns.
     let locked = instance(&s, &[("packLocked", Value::Boolean(true)), torque], true);
@@ -236,7 +238,10 @@ fn nothing_has_moved_before_initialization_ends() {
     let s = subject();
     let f = instance(&s, &[], true);
     let held = f.get_state();
-    for values in [vec![("x0", Value::Real(3.0))], vec![("yaw0", Value::Real(0.5)), NONLINEAR]] {
+    // A limit not yet validated (initialization refuses a negative one, but a master may set
+    // it before) does not make the instance's own state unreadable: found by the call fuzzer.
+    let unvalidated = ("packTorqueMax", Value::Real(-500.0));
+    for values in [vec![("x0", Value::Real(3.0))], vec![("yaw0", Value::Real(0.5)), NONLINEAR], vec![unvalidated]] {
         let early = instance(&s, &values, false);
         let (b, l) = blob(&s, &early);
         let at = |k: usize| l.internal + k;
@@ -252,7 +257,8 @@ fn nothing_has_moved_before_initialization_ends() {
         }
         assert_refused(&f, held, &forge(&b, at(ENERGY[0]), &le(1.0)), "drawn or returned energy");
         let with_history = forge(&forge(&b, at(HAS_NEXT), &[1]), at(NEXT), &le(1e-3));
-        let reason = if values.len() == 2 { "step-size history" } else { "the linear mode never integrates" };
+        let nonlinear = values.contains(&NONLINEAR);
+        let reason = if nonlinear { "step-size history" } else { "the linear mode never integrates" };
         assert_refused(&f, held, &with_history, reason);
         assert_accepted(&f, &b, "the genuine state before initialization");
         // x0 and its pose move together, as fmi2SetReal(x0) moves them.

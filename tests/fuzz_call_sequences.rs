@@ -863,7 +863,8 @@ fn decode(bytes: &[u8], genuine_header: &[u8]) -> Option<Shadow> {
     // whether Model Exchange's energy point is set, the energies drawn and returned
     // (integrals of a non-negative power) and the point (time, pack angle and rate, applied
     // torque; all 0 without its flag). The torque is one the actuator applies: within
-    // packTorqueMax, 0 on a locked pack; the point is not after the state's time.
+    // packTorqueMax, 0 on a locked pack. The point may lie after the state's time: Model
+    // Exchange's fmi2SetTime may set an earlier time.
     let (limited, warned, has_point) = (*body.get(at)?, *body.get(at + 1)?, *body.get(at + 2)?);
     let mut actuator = [0.0; 6];
     for (k, v) in actuator.iter_mut().enumerate() {
@@ -879,10 +880,9 @@ fn decode(bytes: &[u8], genuine_header: &[u8]) -> Option<Shadow> {
         || actuator.iter().any(|v| !v.is_finite())
         || drawn < 0.0
         || returned < 0.0
-        || point_tau.abs() > shadow.real("packTorqueMax")
+        || (has_point == 1 && point_tau.abs() > shadow.real("packTorqueMax"))
         || (locked_pack && (point_tau != 0.0 || limited == 1 || drawn != 0.0 || returned != 0.0))
         || (has_point == 0 && [point_t, point_psi, point_rate, point_tau] != [0.0; 4])
-        || (has_point == 1 && point_t > time)
         || (before_start && (limited == 1 || warned == 1 || has_point == 1 || drawn != 0.0 || returned != 0.0))
     {
         return None;

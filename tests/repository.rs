@@ -111,8 +111,10 @@ fn no_tracked_text_names_a_path_of_a_build_machine() {
         .map(|c| c.as_os_str().to_string_lossy().into_owned())
         .collect();
     let mut offenders = Vec::new();
-    // .gitignore's leading slash anchors a pattern at the repository's root.
-    for file in files.iter().filter(|f| f.file_name().is_none_or(|n| n != ".gitignore")) {
+    // .gitignore's leading slash anchors a pattern at the repository's root; this file's own
+    // examples are the finder's tests.
+    let exempt = |f: &&PathBuf| f.file_name().is_some_and(|n| n == ".gitignore") || *f == Path::new(file!());
+    for file in files.iter().filter(|f| !exempt(f)) {
         let Some(text) = text_of(file) else { continue };
         for (n, line) in text.lines().enumerate() {
             for path in machine_paths(line, &own) {
