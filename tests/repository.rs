@@ -96,7 +96,7 @@ fn the_path_finder_tells_machine_paths_from_units_urls_and_system_files() {
     assert_eq!(hits("see /work/main/README.md"), ["/work/main/README.md"]);
     assert_eq!(hits("\"/home/ci/.cargo\" and (/root)"), ["/home/ci/.cargo", "/root"]);
     assert_eq!(hits("logs in /data/logs/run.log"), ["/data/logs/run.log"]);
-    assert!(hits("file:///tmp/x, /tmp/a b, /path/to/lib.so, concat!(d, \"/src/x.rs\")").is_empty());
+    assert!(hits("file:///opt/x, /opt/a b, /path/to/lib.so, concat!(d, \"/src/x.rs\")").is_empty());
     assert!(hits("/usr/bin/time -v, /etc/os-release, /dev/null").is_empty());
     assert!(hits("100 km/h, 25 N m/deg, 1/s, a/b, https://host/a/b, x // y, a / b, <t>/release/x").is_empty());
     assert!(hits("${HOME}/x and ~/y and $CARGO_HOME/bin").is_empty());

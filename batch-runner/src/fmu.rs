@@ -349,6 +349,6 @@ mod tests {
 
     #[test]
     fn file_uri_escapes_spaces() {
-        assert_eq!(file_uri(Path::new("/tmp/a b/résumé")), "file:///tmp/a%20b/r%C3%A9sum%C3%A9");
+        assert_eq!(file_uri(Path::new("/opt/a b/résumé")), "file:///opt/a%20b/r%C3%A9sum%C3%A9");
     }
 }

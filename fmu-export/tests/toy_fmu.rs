@@ -219,7 +219,7 @@ fn strings_are_copied_in_and_stay_valid_until_the_next_call() {
     // SAFETY: fmi2OK: two NUL-terminated strings owned by the instance.
     let read = |p| unsafe { CStr::from_ptr(p) }.to_str().unwrap().to_owned();
     assert_eq!(read(out[0]), "a label with 100% and ünïcode");
-    assert_eq!(read(out[1]), "/tmp/fmu-export-boundary/resources", "the resource location, decoded");
+    assert_eq!(read(out[1]), "/opt/fmu-export-boundary/resources", "the resource location, decoded");
     // SAFETY: a NULL string is refused, not read.
     assert_eq!(unsafe { exports::fmi2SetString(f.c, &vr_label, 1, &ptr::null()) }, ERROR);
 }

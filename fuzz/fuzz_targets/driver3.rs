@@ -237,7 +237,7 @@ impl Side for V3 {
                     _ => ptr::null(),
                 };
                 let c_resource = match resource % 3 {
-                    0 => c"/tmp/fuzz3/resources/".as_ptr(),
+                    0 => c"/opt/fuzz3/resources/".as_ptr(),
                     1 => c"".as_ptr(),
                     _ => ptr::null(),
                 };

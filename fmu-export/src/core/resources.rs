@@ -60,20 +60,20 @@ mod tests {
 
     #[test]
     fn the_forms_importers_pass_are_decoded() {
-        assert_eq!(folder("file:///tmp/fmu/resources").unwrap(), PathBuf::from("/tmp/fmu/resources"));
-        assert_eq!(folder("file:/tmp/fmu/resources/").unwrap(), PathBuf::from("/tmp/fmu/resources/"));
-        assert_eq!(folder("file://localhost/tmp/a").unwrap(), PathBuf::from("/tmp/a"));
-        assert_eq!(folder("file:///tmp/my%20fmu/r%C3%A9sources").unwrap(), PathBuf::from("/tmp/my fmu/résources"));
-        assert_eq!(folder("file:///tmp/100%25").unwrap(), PathBuf::from("/tmp/100%"));
+        assert_eq!(folder("file:///opt/fmu/resources").unwrap(), PathBuf::from("/opt/fmu/resources"));
+        assert_eq!(folder("file:/opt/fmu/resources/").unwrap(), PathBuf::from("/opt/fmu/resources/"));
+        assert_eq!(folder("file://localhost/opt/a").unwrap(), PathBuf::from("/opt/a"));
+        assert_eq!(folder("file:///opt/my%20fmu/r%C3%A9sources").unwrap(), PathBuf::from("/opt/my fmu/résources"));
+        assert_eq!(folder("file:///opt/100%25").unwrap(), PathBuf::from("/opt/100%"));
     }
 
     #[test]
     fn what_cannot_be_read_is_refused_with_the_reason() {
         assert!(folder("http://example.org/r").unwrap_err().contains("not a file: URI"));
         assert!(folder("file://server/share/r").unwrap_err().contains("host"));
-        assert!(folder("file:///tmp/%zz").unwrap_err().contains("%-escape"));
-        assert!(folder("file:///tmp/%2").unwrap_err().contains("%-escape"));
-        assert!(folder("file:///tmp/%ff").unwrap_err().contains("%-escape"), "not UTF-8");
-        assert!(folder("/tmp/plain/path").is_err());
+        assert!(folder("file:///opt/%zz").unwrap_err().contains("%-escape"));
+        assert!(folder("file:///opt/%2").unwrap_err().contains("%-escape"));
+        assert!(folder("file:///opt/%ff").unwrap_err().contains("%-escape"), "not UTF-8");
+        assert!(folder("/opt/plain/path").is_err());
     }
 }

@@ -98,7 +98,7 @@ impl<'s> Fmu<'s> {
         let log = Box::new(Log::default());
         let cb = callbacks(&*log);
         let name = CString::new(name).expect("no NUL");
-        let location = c"file:///tmp/fmu-export-boundary/resources";
+        let location = c"file:///opt/fmu-export-boundary/resources";
         // SAFETY: valid C strings and callbacks that live during the call; the log outlives the instance.
         let c = unsafe {
             (s.f.instantiate.expect("FUNCTIONS has instantiate"))(

@@ -125,7 +125,7 @@ impl Fmu3 {
         let env_box = Box::new(Env3::default());
         let env = &*env_box as *const Env3 as fmi3InstanceEnvironment;
         let (name, token) = (CString::new(name).expect("no NUL"), CString::new(token).expect("no NUL"));
-        let resources = c"/tmp/fmi3-boundary/resources/";
+        let resources = c"/opt/fmi3-boundary/resources/";
         // SAFETY: valid C strings and a logger that live during the call; the log outlives the instance.
         let c = unsafe {
             match kind {
